@@ -274,6 +274,8 @@ class Blade(_Model):
     #: thin-walled active cross-section (its analysis: structure/active_section.py)
     section: ThinWalledSectionSpec | None = None
     active_twist: ActiveTwistSpec | None = None
+    #: C81 tables of parts of the span (the rest: the case's ``airfoil``)
+    airfoil_segments: list["AirfoilSegmentSpec"] = []
 
     @model_validator(mode="after")
     def _one_source(self) -> "Blade":
@@ -299,6 +301,32 @@ class AirfoilSpec(_Model):
     d2: float = Field(default=0.0, ge=0.0, le=10.0)
     f0: float = Field(default=0.0, ge=-0.5, le=0.5)
     f1: float = Field(default=0.0, ge=-2.0, le=2.0)
+    #: a C81 table (path relative to the case file) instead of the linear coefficients; c1 then
+    #: is only the lift slope the Lock number refers to (docs/airfoils.md)
+    table: str | None = Field(default=None, min_length=1)
+
+    @model_validator(mode="after")
+    def _table_or_coefficients(self) -> "AirfoilSpec":
+        given = sorted(self.model_fields_set & {"c0", "d0", "d1", "d2", "f0", "f1"})
+        if self.table is not None and given:
+            raise _allowed(given[0], getattr(self, given[0]),
+                           "no linear coefficient with airfoil.table (the table gives C_l, C_d, "
+                           "C_m; c1 stays: the lift slope of the Lock number)")
+        return self
+
+
+class AirfoilSegmentSpec(_Model):
+    """The C81 table (path relative to the case file) of the blade span start <= r/R < end."""
+
+    start: float = Field(ge=0.0, lt=1.0)
+    end: float = Field(gt=0.0, le=1.0)
+    table: str = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _span(self) -> "AirfoilSegmentSpec":
+        if self.end <= self.start:
+            raise _allowed("end", self.end, f"a station > start ({self.start})")
+        return self
 
 
 class Flap(_Model):
@@ -592,6 +620,23 @@ class Case(_Model):
                                       "(deg) when flight.trim is 'none'")
         return self
 
+    @model_validator(mode="after")
+    def _check_airfoil_segments(self) -> "Case":
+        """Airfoil segments on the blade span, not overlapping."""
+        root = self.rotor.hub.root
+        segs = self.blade.airfoil_segments
+        for i, sg in enumerate(segs):
+            if sg.start < root - 1e-12:
+                raise _allowed(f"blade.airfoil_segments.{i}.start", sg.start,
+                               f"a station >= the blade root at {root}")
+        order = sorted(range(len(segs)), key=lambda i: segs[i].start)
+        for i, j in zip(order, order[1:]):
+            if segs[j].start < segs[i].end - 1e-12:
+                raise _allowed(f"blade.airfoil_segments.{j}.start", segs[j].start,
+                               f"a span that does not overlap blade.airfoil_segments.{i} "
+                               f"({segs[i].start} to {segs[i].end})")
+        return self
+
     def _check_active_twist(self) -> None:
         """Active region on the blade span; twist voltages only with actuators, each blade
         once and a blade of the rotor."""
@@ -771,7 +816,28 @@ def load_case(path: str | Path) -> Case:
     case = parse_case(data, source=str(path))
     if case.name == "case":
         case = case.model_copy(update={"name": p.stem})
-    return case
+    return resolve_airfoil_tables(case, p.parent)
+
+
+def resolve_airfoil_tables(case: Case, base: Path) -> Case:
+    """The case with its airfoil-table paths made absolute (relative ones are relative to
+    ``base``, the case file's directory); each must name an existing file.  The tables are read
+    (and their format checked) when the rotor's aerodynamics are built (aero/section_airfoil.py)."""
+    def resolved(path: str, field: str) -> str:
+        p = Path(path).expanduser()
+        p = p if p.is_absolute() else base / p
+        if not p.is_file():
+            raise InputError(field, path, f"an existing C81 file (relative to the case file: {p})")
+        return str(p.resolve())
+    af = case.airfoil
+    if af.table is not None:
+        af = af.model_copy(update={"table": resolved(af.table, "airfoil.table")})
+    segs = [sg.model_copy(update={"table": resolved(sg.table, f"blade.airfoil_segments.{i}.table")})
+            for i, sg in enumerate(case.blade.airfoil_segments)]
+    if af is case.airfoil and not segs:
+        return case
+    return case.model_copy(update={"airfoil": af,
+                                   "blade": case.blade.model_copy(update={"airfoil_segments": segs})})
 
 
 def _lookup(data: Any, loc: tuple) -> Any:

@@ -105,3 +105,24 @@ class Airfoil:
 
     def cm(self, alpha: ArrayLike) -> NDArray:
         return self.f0 + self.f1 * np.asarray(alpha, dtype=float)
+
+    def full_range(self, alpha: ArrayLike, mach: ArrayLike = 0.0
+                   ) -> tuple[NDArray, NDArray, NDArray]:
+        """(C_l, C_d, C_m about c/4) for any alpha in [-pi, pi], in the convention of a C81
+        table (alpha from the chord, leading edge first, to the relative wind; lift normal to the
+        wind, C_m nose up about the quarter chord): the loads of the reverse-flow mirror
+        treatment of aero/quasi_steady.py written as coefficients of the unfolded angle.
+
+        For |alpha| <= pi/2 these are cl_all_angles, cd, cm_all_angles.  Beyond, with the folded
+        angle a_f = sign(alpha) pi - alpha of the mirrored section: C_l = -C_l(a_f),
+        C_d = C_d(a_f), C_m = -C_m(a_f) - C_N/2 (C_N = C_l cos alpha + C_d sin alpha: the mirrored
+        section's aerodynamic centre is the geometric 3/4 chord, c/2 aft of c/4)."""
+        a = np.asarray(alpha, dtype=float)
+        rev = np.abs(a) > 0.5 * np.pi
+        af = np.where(rev, np.where(a >= 0.0, np.pi, -np.pi) - a, a)
+        s = np.where(rev, -1.0, 1.0)
+        cl = s * self.cl_all_angles(af, mach)
+        cd = self.cd(af)
+        cn = cl * np.cos(a) + cd * np.sin(a)
+        cm = s * self.cm_all_angles(af) - np.where(rev, 0.5 * cn, 0.0)
+        return cl, cd, cm

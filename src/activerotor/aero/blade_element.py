@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from activerotor.aero.airfoil import Airfoil
 from activerotor.aero.quasi_steady import circulatory_loads, noncirculatory_loads
+from activerotor.aero.section_airfoil import TableAirfoil
 from activerotor.structure.beam import P, U, V, V1, W, W1
 
 __all__ = ["director_rows", "absolute_acceleration", "air_velocity", "SectionKinematics", "section_kinematics",
@@ -307,7 +308,7 @@ class RotorAero:
     sigma: float
     mach_tip: float
     root_cutout: float
-    airfoil: Airfoil
+    airfoil: Airfoil | TableAirfoil
 
     @property
     def a(self) -> float:
@@ -336,7 +337,7 @@ def airloads(kin: SectionKinematics, mu: float, lam: NDArray, rotor: RotorAero,
     rate1 = om[..., 0] * T[..., 0, 0] + om[..., 1] * T[..., 0, 1] + om[..., 2] * T[..., 0, 2]
     U_P = Ud[2] + eta_r * rate1
     sec = circulatory_loads(Ud[0], Ud[1], U_P, rotor.airfoil, rotor.gamma, rotor.a,
-                            rotor.cbar, e_d, rotor.mach_tip)
+                            rotor.cbar, e_d, rotor.mach_tip, kin.x[None, :])
     U_nc = kin.x[None, :] + mu * sp
     Lnc, Mnc = noncirculatory_loads(kin.Fdd[..., W], kin.theta1_dd, kin.theta1_d, U_nc,
                                     rotor.gamma, rotor.a, rotor.cbar, e_d)
@@ -347,7 +348,9 @@ def airloads(kin: SectionKinematics, mu: float, lam: NDArray, rotor: RotorAero,
     moment = (sec.M_phi + Mnc)[..., None] * T[..., 0, :]
     U = np.hypot(Ud[1], U_P)
     cl = sec.cl
-    gamma_b = 0.5 * rotor.cbar * U * cl * np.where(Ud[1] < 0.0, -1.0, 1.0)
+    # bound circulation Gamma = c U C_l / 2, positive with lift up in normal flow (the mirrored
+    # section's C_l changes sign in reverse flow; a table's unfolded C_l does not)
+    gamma_b = 0.5 * rotor.cbar * U * cl * (np.where(Ud[1] < 0.0, -1.0, 1.0) if sec.folded else 1.0)
     return {"force": force, "moment": moment, "alpha": sec.alpha, "mach": sec.mach,
             "circulation": gamma_b, "U_T": Ud[1], "U_P": U_P, "U_R": Ud[0],
             "lambda": lam, "lift_normal": sec.L_w + Lnc, "air_velocity": Vu}

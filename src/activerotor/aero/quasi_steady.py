@@ -28,6 +28,12 @@ the aerodynamic centre at the geometric 3/4-chord (offset e_d + cbar/2 aft of th
 C_l is linear up to 20 deg and fades to the flat-plate-like c1 sin(a) cos(a) by 45 deg
 (Airfoil.cl_all_angles), so C_l -> 0 as |alpha| -> 90 deg at the edge of the reverse-flow region and the
 airloads stay continuous when U_T changes sign.  All functions are vectorized over broadcastable arrays.
+
+Airfoil tables (:class:`~activerotor.aero.section_airfoil.TableAirfoil`, a case's C81 tables): no
+mirroring; alpha = atan2(-U_P, U_T) over (-pi, pi], C_l, C_d, C_m (about c/4, the point e_d
+behind the EA) from the table at that angle, the same lift/drag/moment resolution as above with
+sign +1 (:func:`_table_loads`).  For the linear airfoil written over the full range
+(Airfoil.full_range) both branches give the same loads.
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from activerotor.aero.airfoil import Airfoil
+from activerotor.aero.section_airfoil import TableAirfoil
 from activerotor.errors import InputError
 
 __all__ = ["CirculatoryLoads", "circulatory_loads", "noncirculatory_loads", "lock_factor"]
@@ -64,20 +71,27 @@ class CirculatoryLoads:
     alpha: NDArray
     mach: NDArray
     cl: NDArray | None = None
+    #: alpha and cl are those of the mirrored section in reverse flow (the linear airfoil);
+    #: False: the unfolded alpha in (-pi, pi] of a table
+    folded: bool = True
 
 
-def circulatory_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: Airfoil, gamma: float,
-                      a: float, cbar: float, e_d: ArrayLike = 0.0, mach_tip: float = 0.0) -> CirculatoryLoads:
+def circulatory_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: Airfoil | TableAirfoil,
+                      gamma: float, a: float, cbar: float, e_d: ArrayLike = 0.0, mach_tip: float = 0.0,
+                      x: ArrayLike | None = None) -> CirculatoryLoads:
     """Quasi-steady circulatory section loads (Eqs. 2.171-2.192) with the reverse-flow mirror treatment.
 
     U_R, U_T, U_P: velocities /(Omega R); gamma Lock number; a the lift slope used in gamma; cbar = c/R;
-    e_d AC offset behind the EA (/R); mach_tip = Omega R / speed of sound (0: incompressible).
+    e_d AC offset behind the EA (/R); mach_tip = Omega R / speed of sound (0: incompressible); x the
+    radius r/R of the sections (used by a table airfoil with spanwise segments).
     """
     if not cbar > 0:
         raise InputError("cbar", cbar, "> 0 (chord / R)")
     if not mach_tip >= 0:
         raise InputError("mach_tip", mach_tip, ">= 0")
     k = lock_factor(gamma, a)
+    if isinstance(airfoil, TableAirfoil):
+        return _table_loads(U_R, U_T, U_P, airfoil, k, cbar, e_d, mach_tip, x)
     U_R, U_T, U_P, e_d = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (U_R, U_T, U_P, e_d)))
     sig = np.where(U_T < 0.0, -1.0, 1.0)
     ut = np.abs(U_T)                     # normal-flow (mirrored) tangential speed
@@ -93,6 +107,24 @@ def circulatory_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: A
     e_eff = np.where(U_T < 0.0, -(e_d + cbar / 2.0), e_d)   # AC aft of the EA in the mirrored section
     M_phi = sig * (k * cbar * U * U * cm - e_eff * L_w)
     return CirculatoryLoads(L_u, L_v, L_w, M_phi, alpha, mach, cl)
+
+
+def _table_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: TableAirfoil, k: float,
+                 cbar: float, e_d: ArrayLike, mach_tip: float, x: ArrayLike | None) -> CirculatoryLoads:
+    """The circulatory loads of a table airfoil: alpha = atan2(-U_P, U_T) in (-pi, pi], lift
+    k U^2 C_l normal to the relative wind, drag k U^2 C_d along it, moment k cbar U^2 C_m about c/4:
+    L_w = k U (C_l U_T - C_d U_P), L_v = -k U (C_l U_P + C_d U_T), L_u = -k U C_d U_R,
+    M_phi = k cbar U^2 C_m - e_d L_w."""
+    U_R, U_T, U_P, e_d = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (U_R, U_T, U_P, e_d)))
+    U = np.hypot(U_T, U_P)
+    alpha = np.arctan2(-U_P, U_T)
+    mach = mach_tip * U
+    cl, cd, cm = airfoil.coefficients(alpha, mach, x)
+    L_w = k * U * (cl * U_T - cd * U_P)
+    L_v = -k * U * (cl * U_P + cd * U_T)
+    L_u = -k * U * cd * U_R
+    M_phi = k * cbar * U * U * cm - e_d * L_w
+    return CirculatoryLoads(L_u, L_v, L_w, M_phi, alpha, mach, cl, folded=False)
 
 
 def noncirculatory_loads(w_dd: ArrayLike, theta_dd: ArrayLike, theta_d: ArrayLike, U: ArrayLike,

@@ -35,7 +35,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from activerotor.aero.airfoil import Airfoil
+from activerotor.aero.section_airfoil import section_airfoil
 from activerotor.aero.blade_element import (RotorAero, SectionKinematics, airloads,
                                             section_kinematics)
 from activerotor.case import Case
@@ -70,7 +70,7 @@ def rotor_aero(case: Case) -> RotorAero:
     """Nondimensional aerodynamic parameters of the case's rotor."""
     return RotorAero(case.rotor.blades, case.rotor.lock_number, case.rotor.chord_over_R,
                      case.rotor.solidity, case.rotor.tip_mach, case.rotor.aero_root,
-                     Airfoil.from_spec(case.airfoil))
+                     section_airfoil(case.airfoil, case.blade.airfoil_segments))
 
 
 def _quasi_steady_loads(kin: SectionKinematics, op: OperatingPoint,
