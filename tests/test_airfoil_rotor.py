@@ -108,6 +108,9 @@ def test_tabulated_linear_airfoil_gives_the_linear_trim(linear_trims, which):
         assert abs(c1[k] - c0[k]) < 2e-3, (k, c0[k], c1[k])
     assert r.power_coefficient == pytest.approx(ref.power_coefficient, rel=1e-3)
     np.testing.assert_allclose(r.response.hub.vibratory, ref.response.hub.vibratory, rtol=1.5e-2)
+    # the bound circulation the free wake and finite-state inflow take, reverse flow included
+    g0, g1 = ref.response.airloads().circulation, r.response.airloads().circulation
+    assert np.abs(g1 - g0).max() < 1e-3 * np.abs(g0).max()
 
 
 # ---- case-file errors ------------------------------------------------------------------------
