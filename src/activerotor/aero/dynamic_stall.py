@@ -43,7 +43,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from activerotor.errors import InputError
+from activerotor.errors import ConvergenceError, InputError
 
 __all__ = [
     "NACA0012_M03",
@@ -52,6 +52,7 @@ __all__ = [
     "k_alpha",
     "kirchhoff_f",
     "leishman_beddoes",
+    "periodic_leishman_beddoes",
     "static_coefficients",
 ]
 
@@ -155,13 +156,15 @@ class LBResult:
     tau_v: NDArray
 
 
-def leishman_beddoes(alpha: ArrayLike, S: ArrayLike, mach: float, c: LBConstants = NACA0012_M03,
+def leishman_beddoes(alpha: ArrayLike, S: ArrayLike, mach: ArrayLike, c: LBConstants = NACA0012_M03,
                      q: ArrayLike | None = None, *, vortex: bool = True,
                      impulsive: bool = True) -> LBResult:
     """Run the model over the samples ``alpha[n]`` (rad) at times ``S[n]`` (semichords,
-    strictly increasing) at Mach ``mach`` (0 < M < 1).  ``q`` (= 2 d alpha/dS) defaults to the
-    finite-difference rate of ``alpha``.  The state starts in equilibrium at ``alpha[0]``
-    (static flow).  ``vortex`` / ``impulsive`` switch those terms off (diagnostics)."""
+    strictly increasing) at Mach ``mach`` (0 < M < 1; one number, or one per sample: then
+    beta, C_Na and T_alpha follow the sample's Mach number, the constants stay those of ``c``).
+    ``q`` (= 2 d alpha/dS) defaults to the finite-difference rate of ``alpha``.  The state
+    starts in equilibrium at ``alpha[0]`` (static flow).  ``vortex`` / ``impulsive`` switch
+    those terms off (diagnostics; without the impulsive terms M = 0 is allowed)."""
     al = np.asarray(alpha, dtype=float)
     s = np.asarray(S, dtype=float)
     if al.ndim != 1 or s.shape != al.shape or al.size < 2:
@@ -170,13 +173,18 @@ def leishman_beddoes(alpha: ArrayLike, S: ArrayLike, mach: float, c: LBConstants
     if np.any(~np.isfinite(dS_all)) or np.any(dS_all <= 0) or not np.all(np.isfinite(al)):
         raise InputError("leishman_beddoes S", "non-increasing or non-finite",
                          "strictly increasing S, finite alpha")
-    if not (math.isfinite(mach) and 0.0 < mach < 1.0):
-        raise InputError("mach", mach, "0 < M < 1 (the impulsive terms scale with 1/M)")
+    ma = np.broadcast_to(np.asarray(mach, dtype=float), al.shape)
+    lo = 0.0 if impulsive else -1e-300
+    if not (np.all(np.isfinite(ma)) and ma.min() > lo and ma.max() < 1.0):
+        raise InputError("mach", float(ma.min() if ma.min() <= lo else ma.max()),
+                         "0 < M < 1 (the impulsive terms scale with 1/M)" if impulsive
+                         else "0 <= M < 1")
     qq = (2.0 * np.gradient(al, s) if q is None else np.asarray(q, dtype=float))
     n = al.size
-    beta2 = 1.0 - mach * mach
-    cna = c.cn_alpha(mach)
-    Ta = 2.0 * mach * k_alpha(mach, c)
+    beta2_all = 1.0 - ma * ma
+    cna_all = c.cn_alpha0 / np.sqrt(beta2_all)
+    Ta_all = ([2.0 * float(m) * k_alpha(float(m), c) for m in ma] if impulsive else None)
+    cna = float(cna_all[0])
     a1r, s1, s2 = c.alpha1, c.S1, c.S2
     out = {k: np.zeros(n) for k in ("cn", "cc", "cl", "cd", "cm", "alpha_e", "cn_c", "cn_i",
                                     "cn_prime", "f_prime", "f2", "cn_v", "tau_v")}
@@ -192,6 +200,7 @@ def leishman_beddoes(alpha: ArrayLike, S: ArrayLike, mach: float, c: LBConstants
     for i in range(n):
         a = al[i]
         a34 = a + 0.5 * qq[i]
+        beta2, cna = float(beta2_all[i]), float(cna_all[i])
         if i == 0:
             dS = 1.0
             da34 = 0.0
@@ -206,9 +215,13 @@ def leishman_beddoes(alpha: ArrayLike, S: ArrayLike, mach: float, c: LBConstants
         Y = Y * e2 + c.A2 * da34 * math.sqrt(e2)
         ae = a34 - X - Y
         cnc = cna * ae
-        ea = math.exp(-dS / Ta)
-        y = y * ea + (da * (Ta / dS) * (1.0 - ea) if i else 0.0)
-        cni = (4.0 / mach) * y if impulsive else 0.0
+        if Ta_all is not None:
+            Ta = Ta_all[i]
+            ea = math.exp(-dS / Ta)
+            y = y * ea + (da * (Ta / dS) * (1.0 - ea) if i else 0.0)
+            cni = (4.0 / ma[i]) * y
+        else:
+            cni = 0.0
         # trailing-edge separation
         cnp = cnc + cni
         ep = math.exp(-dS / c.Tp)
@@ -250,3 +263,44 @@ def leishman_beddoes(alpha: ArrayLike, S: ArrayLike, mach: float, c: LBConstants
             out[key][i] = v
         a34_prev, cnp_prev, fp_prev, cv_prev = a34, cnp, fp, cv
     return LBResult(**out)
+
+
+def periodic_leishman_beddoes(alpha: ArrayLike, U: ArrayLike, mach: ArrayLike, cbar: float,
+                              c: LBConstants = NACA0012_M03, *, vortex: bool = True,
+                              tol: float = 1e-6, max_revolutions: int = 24) -> LBResult:
+    """The model's periodic response over one rotor revolution at one blade station.
+
+    ``alpha`` (rad), ``U`` (section speed / Omega R) and ``mach`` sampled at the azimuths
+    psi_n = 2 pi n / N (n = 0 ... N-1, one revolution); ``cbar`` = c/R.  Time in semichords from
+    the azimuth, dS = 2 U dpsi / cbar (trapezoidal rule over the samples).  ``alpha`` is the
+    rotor's 3/4-chord angle (aero/quasi_steady.py), so the model's forcing alpha + q/2 is alpha
+    itself (q = 0), and the impulsive terms are off: the rotor keeps its own apparent-mass
+    loads (Kim 2005 Eqs. 2.204-2.210).  Marched from equilibrium at alpha[0] over 3, 6, 12, ...
+    revolutions until C_N and C_M of the last two revolutions differ by less than ``tol``;
+    returns the last revolution.  Raises :class:`ConvergenceError` with the per-revolution
+    changes otherwise."""
+    al = np.asarray(alpha, dtype=float)
+    n = al.size
+    u = np.broadcast_to(np.asarray(U, dtype=float), al.shape)
+    ma = np.broadcast_to(np.asarray(mach, dtype=float), al.shape)
+    if al.ndim != 1 or n < 8:
+        raise InputError("periodic_leishman_beddoes alpha", al.shape, "1-D, >= 8 azimuths")
+    if not (np.all(np.isfinite(u)) and u.min() > 0.0):
+        raise InputError("periodic_leishman_beddoes U", float(u.min()), "> 0 (finite)")
+    dpsi = 2.0 * math.pi / n
+    dS = (u + np.roll(u, -1)) * dpsi / cbar            # 2 * (U_n + U_n+1)/2 * dpsi / cbar
+    history: list[float] = []
+    revs = 3
+    while revs <= max_revolutions:
+        S = np.concatenate([[0.0], np.cumsum(np.tile(dS, revs))])[:-1]
+        r = leishman_beddoes(np.tile(al, revs), S, np.tile(ma, revs), c, q=np.zeros(n * revs),
+                             vortex=vortex, impulsive=False)
+        history = [float(max(np.abs(r.cn[k * n:(k + 1) * n] - r.cn[(k - 1) * n:k * n]).max(),
+                             np.abs(r.cm[k * n:(k + 1) * n] - r.cm[(k - 1) * n:k * n]).max()))
+                   for k in range(1, revs)]
+        if history[-1] < tol:
+            last = slice((revs - 1) * n, revs * n)
+            return LBResult(**{f: getattr(r, f)[last] for f in LBResult.__dataclass_fields__})
+        revs *= 2
+    raise ConvergenceError("periodic Leishman-Beddoes response", history, tol,
+                           detail="max |change| of C_N, C_M between revolutions")
