@@ -289,6 +289,32 @@ class Blade(_Model):
         return self
 
 
+class DynamicStallSpec(_Model):
+    """Leishman-Beddoes constants of one airfoil (aero/dynamic_stall.LBConstants; angles in deg,
+    times in semichords); an absent key takes the NACA 0012, M = 0.3 value."""
+
+    cn_alpha0: float | None = Field(default=None, gt=0.0, le=10.0)
+    alpha1: float | None = Field(default=None, gt=0.0, le=40.0)
+    S1: float | None = Field(default=None, gt=0.0, le=20.0)
+    S2: float | None = Field(default=None, gt=0.0, le=20.0)
+    cn1: float | None = Field(default=None, gt=0.0, le=5.0)
+    Tp: float | None = Field(default=None, gt=0.0, le=50.0)
+    Tf: float | None = Field(default=None, gt=0.0, le=50.0)
+    Tv: float | None = Field(default=None, gt=0.0, le=50.0)
+    Tvl: float | None = Field(default=None, gt=0.0, le=50.0)
+    K0: float | None = Field(default=None, ge=-1.0, le=1.0)
+    K1: float | None = Field(default=None, ge=-1.0, le=1.0)
+    K2: float | None = Field(default=None, ge=-1.0, le=1.0)
+    m: float | None = Field(default=None, gt=0.0, le=10.0)
+    eta: float | None = Field(default=None, ge=0.0, le=1.0)
+    cd0: float | None = Field(default=None, ge=0.0, le=0.5)
+    cm0: float | None = Field(default=None, ge=-0.5, le=0.5)
+    A1: float | None = Field(default=None, ge=0.0, le=1.0)
+    b1: float | None = Field(default=None, gt=0.0, le=10.0)
+    A2: float | None = Field(default=None, ge=0.0, le=1.0)
+    b2: float | None = Field(default=None, gt=0.0, le=10.0)
+
+
 class AirfoilSpec(_Model):
     """C_l = c0 + c1 a, C_d = d0 + d1 |a| + d2 a^2, C_m = f0 + f1 a (thesis 2.174-2.176)."""
 
@@ -304,6 +330,8 @@ class AirfoilSpec(_Model):
     #: a C81 table (path relative to the case file) instead of the linear coefficients; c1 then
     #: is only the lift slope the Lock number refers to (docs/airfoils.md)
     table: str | None = Field(default=None, min_length=1)
+    #: its Leishman-Beddoes constants (analysis.dynamic_stall: leishman-beddoes)
+    dynamic_stall: DynamicStallSpec | None = None
 
     @model_validator(mode="after")
     def _table_or_coefficients(self) -> "AirfoilSpec":
@@ -321,6 +349,7 @@ class AirfoilSegmentSpec(_Model):
     start: float = Field(ge=0.0, lt=1.0)
     end: float = Field(gt=0.0, le=1.0)
     table: str = Field(min_length=1)
+    dynamic_stall: DynamicStallSpec | None = None
 
     @model_validator(mode="after")
     def _span(self) -> "AirfoilSegmentSpec":
@@ -540,6 +569,9 @@ class Analysis(_Model):
     free_wake: FreeWakeSettings = FreeWakeSettings()
     #: Peters-He state counts (inflow peters-he; docs/dynamic_inflow.md)
     peters_he: PetersHeSettings = PetersHeSettings()
+    #: dynamic stall of the blade sections: none (the quasi-static airfoil), or the
+    #: Leishman-Beddoes model coupled with the trim in an outer loop (trim/stall.py)
+    dynamic_stall: Literal["none", "leishman-beddoes"] = "none"
 
 
 class Acknowledged(_Model):

@@ -337,7 +337,8 @@ def airloads(kin: SectionKinematics, mu: float, lam: NDArray, rotor: RotorAero,
     rate1 = om[..., 0] * T[..., 0, 0] + om[..., 1] * T[..., 0, 1] + om[..., 2] * T[..., 0, 2]
     U_P = Ud[2] + eta_r * rate1
     sec = circulatory_loads(Ud[0], Ud[1], U_P, rotor.airfoil, rotor.gamma, rotor.a,
-                            rotor.cbar, e_d, rotor.mach_tip, kin.x[None, :])
+                            rotor.cbar, e_d, rotor.mach_tip, kin.x[None, :],
+                            kin.psi[:, None])
     U_nc = kin.x[None, :] + mu * sp
     Lnc, Mnc = noncirculatory_loads(kin.Fdd[..., W], kin.theta1_dd, kin.theta1_d, U_nc,
                                     rotor.gamma, rotor.a, rotor.cbar, e_d)

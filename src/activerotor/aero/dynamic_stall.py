@@ -119,10 +119,11 @@ def _f_scalar(alpha: float, a1: float, s1: float, s2: float) -> float:
     return 0.04 + 0.66 * math.exp((a1 - a) / s2)
 
 
-def static_coefficients(alpha: ArrayLike, mach: float, c: LBConstants) -> dict[str, NDArray]:
-    """The static (Kirchhoff) C_N, C_C, C_L, C_D, C_M of the model: its limit for alpha fixed."""
+def static_coefficients(alpha: ArrayLike, mach: ArrayLike, c: LBConstants) -> dict[str, NDArray]:
+    """The static (Kirchhoff) C_N, C_C, C_L, C_D, C_M of the model: its limit for alpha fixed
+    (``mach`` broadcast with ``alpha``)."""
     a = np.asarray(alpha, dtype=float)
-    cna = c.cn_alpha(mach)
+    cna = c.cn_alpha0 / np.sqrt(1.0 - np.asarray(mach, dtype=float) ** 2)
     f = kirchhoff_f(a, c.alpha1, c.S1, c.S2)
     cn = cna * a * ((1.0 + np.sqrt(f)) / 2.0) ** 2
     cc = c.eta * cna * a * a * np.sqrt(f)

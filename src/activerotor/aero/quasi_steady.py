@@ -78,12 +78,13 @@ class CirculatoryLoads:
 
 def circulatory_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: Airfoil | TableAirfoil,
                       gamma: float, a: float, cbar: float, e_d: ArrayLike = 0.0, mach_tip: float = 0.0,
-                      x: ArrayLike | None = None) -> CirculatoryLoads:
+                      x: ArrayLike | None = None, psi: ArrayLike | None = None) -> CirculatoryLoads:
     """Quasi-steady circulatory section loads (Eqs. 2.171-2.192) with the reverse-flow mirror treatment.
 
     U_R, U_T, U_P: velocities /(Omega R); gamma Lock number; a the lift slope used in gamma; cbar = c/R;
-    e_d AC offset behind the EA (/R); mach_tip = Omega R / speed of sound (0: incompressible); x the
-    radius r/R of the sections (used by a table airfoil with spanwise segments).
+    e_d AC offset behind the EA (/R); mach_tip = Omega R / speed of sound (0: incompressible); x, psi the
+    radius r/R and azimuth of the sections (used by a table airfoil: its spanwise segments and its
+    dynamic-stall increments).
     """
     if not cbar > 0:
         raise InputError("cbar", cbar, "> 0 (chord / R)")
@@ -91,7 +92,7 @@ def circulatory_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: A
         raise InputError("mach_tip", mach_tip, ">= 0")
     k = lock_factor(gamma, a)
     if isinstance(airfoil, TableAirfoil):
-        return _table_loads(U_R, U_T, U_P, airfoil, k, cbar, e_d, mach_tip, x)
+        return _table_loads(U_R, U_T, U_P, airfoil, k, cbar, e_d, mach_tip, x, psi)
     U_R, U_T, U_P, e_d = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (U_R, U_T, U_P, e_d)))
     sig = np.where(U_T < 0.0, -1.0, 1.0)
     ut = np.abs(U_T)                     # normal-flow (mirrored) tangential speed
@@ -110,7 +111,8 @@ def circulatory_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: A
 
 
 def _table_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: TableAirfoil, k: float,
-                 cbar: float, e_d: ArrayLike, mach_tip: float, x: ArrayLike | None) -> CirculatoryLoads:
+                 cbar: float, e_d: ArrayLike, mach_tip: float, x: ArrayLike | None,
+                 psi: ArrayLike | None = None) -> CirculatoryLoads:
     """The circulatory loads of a table airfoil: alpha = atan2(-U_P, U_T) in (-pi, pi], lift
     k U^2 C_l normal to the relative wind, drag k U^2 C_d along it, moment k cbar U^2 C_m about c/4:
     L_w = k U (C_l U_T - C_d U_P), L_v = -k U (C_l U_P + C_d U_T), L_u = -k U C_d U_R,
@@ -119,7 +121,7 @@ def _table_loads(U_R: ArrayLike, U_T: ArrayLike, U_P: ArrayLike, airfoil: TableA
     U = np.hypot(U_T, U_P)
     alpha = np.arctan2(-U_P, U_T)
     mach = mach_tip * U
-    cl, cd, cm = airfoil.coefficients(alpha, mach, x)
+    cl, cd, cm = airfoil.coefficients(alpha, mach, x, psi)
     L_w = k * U * (cl * U_T - cd * U_P)
     L_v = -k * U * (cl * U_P + cd * U_T)
     L_u = -k * U * cd * U_R

@@ -17,7 +17,7 @@ theory), for a table it is the table's moment reference.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -27,9 +27,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from activerotor.aero.airfoil import Airfoil
 from activerotor.aero.c81 import C81Table, read_c81
+from activerotor.aero.dynamic_stall import NACA0012_M03, LBConstants
 from activerotor.errors import InputError
 
-__all__ = ["AirfoilSegment", "TableAirfoil", "read_airfoil_table", "section_airfoil"]
+__all__ = ["AirfoilSegment", "StallIncrements", "TableAirfoil", "read_airfoil_table",
+           "section_airfoil"]
 
 
 @lru_cache(maxsize=32)
@@ -59,6 +61,42 @@ class AirfoilSegment:
     start: float
     end: float
     table: C81Table
+    lb: LBConstants = NACA0012_M03
+
+    def holds(self, x: NDArray) -> NDArray:
+        """Whether the radii ``x`` are on the segment (start <= x < end; to the tip if end = 1)."""
+        return (x >= self.start) & (x < self.end) if self.end < 1.0 else (x >= self.start)
+
+
+@dataclass(frozen=True)
+class StallIncrements:
+    """Dynamic-stall increments of C_l, C_d, C_m, arrays (n_psi, n_x) on the uniform azimuths
+    psi_n = 2 pi n / n_psi and the increasing radii ``x``: evaluated linearly in psi (periodic)
+    and in x (held at the end stations); a frozen value of one outer cycle (trim/stall.py)."""
+
+    x: NDArray
+    dcl: NDArray
+    dcd: NDArray
+    dcm: NDArray
+
+    def __call__(self, psi: ArrayLike, x: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
+        n = self.dcl.shape[0]
+        p, xx = np.broadcast_arrays(np.asarray(psi, dtype=float), np.asarray(x, dtype=float))
+        t = np.mod(p, 2.0 * np.pi) * (n / (2.0 * np.pi))
+        i = np.floor(t).astype(int) % n
+        w = t - np.floor(t)
+        j = np.clip(np.searchsorted(self.x, xx, side="right") - 1, 0, max(self.x.size - 2, 0))
+        if self.x.size > 1:
+            v = np.clip((xx - self.x[j]) / (self.x[j + 1] - self.x[j]), 0.0, 1.0)
+            jp = j + 1
+        else:
+            v, jp = np.zeros(xx.shape), j
+        i2 = (i + 1) % n
+
+        def at(a: NDArray) -> NDArray:
+            return ((1 - w) * ((1 - v) * a[i, j] + v * a[i, jp])
+                    + w * ((1 - v) * a[i2, j] + v * a[i2, jp]))
+        return at(self.dcl), at(self.dcd), at(self.dcm)
 
 
 @dataclass(frozen=True)
@@ -71,24 +109,38 @@ class TableAirfoil:
     base: C81Table | Airfoil
     segments: tuple[AirfoilSegment, ...] = ()
     c1: float = 5.73
+    #: Leishman-Beddoes constants of the base airfoil
+    lb: LBConstants = NACA0012_M03
+    #: dynamic-stall increments added to the coefficients (None: quasi-static)
+    increments: StallIncrements | None = None
 
-    def coefficients(self, alpha: ArrayLike, mach: ArrayLike, x: ArrayLike | None = None
-                     ) -> tuple[NDArray, NDArray, NDArray]:
+    def coefficients(self, alpha: ArrayLike, mach: ArrayLike, x: ArrayLike | None = None,
+                     psi: ArrayLike | None = None) -> tuple[NDArray, NDArray, NDArray]:
         """(C_l, C_d, C_m about c/4) at alpha (rad, any), Mach and radius ``x`` (broadcast;
-        None: the base airfoil everywhere)."""
+        None: the base airfoil everywhere), plus the dynamic-stall increments at (psi, x) when
+        the airfoil has them and ``psi`` is given."""
         a, m = np.broadcast_arrays(np.asarray(alpha, dtype=float),
                                    np.asarray(mach, dtype=float))
         cl, cd, cm = _coefficients(self.base, a, m)
-        if not self.segments or x is None:
-            return cl, cd, cm
-        xb = np.broadcast_to(np.asarray(x, dtype=float), a.shape)
-        cl, cd, cm = cl.copy(), cd.copy(), cm.copy()
-        for seg in self.segments:
-            on = (xb >= seg.start) & (xb < seg.end) if seg.end < 1.0 else (xb >= seg.start)
-            if np.any(on):
-                sl, sd, sm = _coefficients(seg.table, a[on], m[on])
-                cl[on], cd[on], cm[on] = sl, sd, sm
+        if self.segments and x is not None:
+            xb = np.broadcast_to(np.asarray(x, dtype=float), a.shape)
+            cl, cd, cm = cl.copy(), cd.copy(), cm.copy()
+            for seg in self.segments:
+                on = seg.holds(xb)
+                if np.any(on):
+                    sl, sd, sm = _coefficients(seg.table, a[on], m[on])
+                    cl[on], cd[on], cm[on] = sl, sd, sm
+        if self.increments is not None and psi is not None and x is not None:
+            il, idr, im = self.increments(psi, x)
+            cl, cd, cm = cl + il, cd + idr, cm + im
         return cl, cd, cm
+
+    def lb_at(self, x: float) -> LBConstants:
+        """The Leishman-Beddoes constants of the airfoil at radius ``x``."""
+        for seg in self.segments:
+            if seg.holds(np.asarray(x)):
+                return seg.lb
+        return self.lb
 
 
 def _coefficients(af: C81Table | Airfoil, alpha: NDArray, mach: NDArray
@@ -98,17 +150,30 @@ def _coefficients(af: C81Table | Airfoil, alpha: NDArray, mach: NDArray
     return af.cl(alpha, mach), af.cd(alpha, mach), af.cm(alpha, mach)
 
 
-def section_airfoil(airfoil: Any, segments: Any = ()) -> Airfoil | TableAirfoil:
+def lb_constants(spec: Any) -> LBConstants:
+    """The L-B constants of a case's ``dynamic_stall`` block (None: NACA 0012, M = 0.3)."""
+    if spec is None:
+        return NACA0012_M03
+    given = {k: float(v) for k, v in spec.model_dump().items() if v is not None}
+    return replace(NACA0012_M03, name="case", **given)
+
+
+def section_airfoil(airfoil: Any, segments: Any = (), dynamic_stall: bool = False
+                    ) -> Airfoil | TableAirfoil:
     """The section model of a case's validated ``airfoil`` section and
     ``blade.airfoil_segments``: the linear :class:`Airfoil` (the default, the thesis's model,
-    unchanged) when neither names a table, else a :class:`TableAirfoil`."""
+    unchanged) when neither names a table and ``dynamic_stall`` is off, else a
+    :class:`TableAirfoil` (with the linear airfoil over the full range as its base when the
+    case has no table)."""
     linear = airfoil.table is None
     base: C81Table | Airfoil = (Airfoil.from_spec(airfoil) if linear
                                 else read_airfoil_table(airfoil.table, "airfoil.table"))
-    if linear and not segments:
+    if linear and not segments and not dynamic_stall:
         assert isinstance(base, Airfoil)
         return base
     segs = tuple(AirfoilSegment(float(s.start), float(s.end),
-                                read_airfoil_table(s.table, f"blade.airfoil_segments.{i}.table"))
+                                read_airfoil_table(s.table, f"blade.airfoil_segments.{i}.table"),
+                                lb_constants(getattr(s, "dynamic_stall", None)))
                  for i, s in enumerate(segments))
-    return TableAirfoil(base, segs, float(airfoil.c1))
+    return TableAirfoil(base, segs, float(airfoil.c1),
+                        lb_constants(getattr(airfoil, "dynamic_stall", None)))

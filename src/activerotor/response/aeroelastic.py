@@ -35,7 +35,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from activerotor.aero.section_airfoil import section_airfoil
+from activerotor.aero.airfoil import Airfoil
+from activerotor.aero.section_airfoil import TableAirfoil, section_airfoil
 from activerotor.aero.blade_element import (RotorAero, SectionKinematics, airloads,
                                             section_kinematics)
 from activerotor.case import Case
@@ -66,11 +67,13 @@ class SectionLoadModel(Protocol):
                  ffm: "ForwardFlightModel") -> SectionLoads: ...
 
 
-def rotor_aero(case: Case) -> RotorAero:
-    """Nondimensional aerodynamic parameters of the case's rotor."""
+def rotor_aero(case: Case, airfoil: Airfoil | TableAirfoil | None = None) -> RotorAero:
+    """Nondimensional aerodynamic parameters of the case's rotor; ``airfoil`` (e.g. a table
+    airfoil carrying dynamic-stall increments, trim/stall.py) replaces the case's."""
     return RotorAero(case.rotor.blades, case.rotor.lock_number, case.rotor.chord_over_R,
                      case.rotor.solidity, case.rotor.tip_mach, case.rotor.aero_root,
-                     section_airfoil(case.airfoil, case.blade.airfoil_segments))
+                     airfoil if airfoil is not None
+                     else section_airfoil(case.airfoil, case.blade.airfoil_segments))
 
 
 def _quasi_steady_loads(kin: SectionKinematics, op: OperatingPoint,
@@ -109,14 +112,16 @@ class ForwardFlightModel:
     flaps, response/flaps.py); pass ``()`` for the structure alone.  The section loads are
     integrated with ``n_gauss`` Gauss points per beam element and at least ``min_points`` on a
     narrow part of one cut by a flap edge or the root cutout (:func:`points_per_interval`).
+    ``airfoil`` replaces the case's section airfoil (:func:`rotor_aero`).
     """
 
     def __init__(self, case: Case, model: BladeModel, basis: list[Mode],
                  theta_modes: float = 0.0, n_gauss: int = 6, min_points: int = 3,
-                 section_models: Sequence[SectionLoadModel] | None = None) -> None:
+                 section_models: Sequence[SectionLoadModel] | None = None,
+                 airfoil: Airfoil | TableAirfoil | None = None) -> None:
         self.case = case
         self.model = model
-        self.rotor = rotor_aero(case)
+        self.rotor = rotor_aero(case, airfoil)
         self.modes = list(basis)
         self.n_modes = len(basis)
         self.theta_modes = float(theta_modes)

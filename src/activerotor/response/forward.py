@@ -83,9 +83,10 @@ class ResponseOptions:
 
 
 def build_model(case: Case, theta_75: float, options: ResponseOptions,
-                blade: BladeModel | None = None) -> ForwardFlightModel:
+                blade: BladeModel | None = None, airfoil=None) -> ForwardFlightModel:
     """Blade FE model (``blade``, or a new one from the case), its modes at collective
-    ``theta_75`` (rad) and the aeroelastic model."""
+    ``theta_75`` (rad) and the aeroelastic model (``airfoil``: instead of the case's,
+    response/aeroelastic.rotor_aero)."""
     blade = blade if blade is not None else BladeModel.from_case(case, n_elements=options.elements)
     res = modes_of_model(blade, theta_75, name=case.name)
     basis = res.basis(options.flap, options.lag, options.torsion, options.axial)
@@ -98,7 +99,8 @@ def build_model(case: Case, theta_75: float, options: ResponseOptions,
                              f"{m.frequency_per_rev:.1e}/rev: a lag hinge needs an offset > 0 "
                              "or a lag spring for a periodic response)")
     return ForwardFlightModel(case, blade, basis, theta_modes=theta_75,
-                              n_gauss=options.span_gauss, min_points=options.span_min_points)
+                              n_gauss=options.span_gauss, min_points=options.span_min_points,
+                              airfoil=airfoil)
 
 
 @dataclass(frozen=True)

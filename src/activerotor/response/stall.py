@@ -2,12 +2,16 @@
 coefficient maps over (psi, r), the stall region, and the Leishman-Beddoes dynamic-stall
 response of each station to the trimmed alpha(psi) (docs/airfoils.md Sec. 5).
 
-The dynamic-stall response is **one-way**: the L-B states are made periodic over the azimuth at
-each station for the section history alpha(psi), U(psi), M(psi) of the converged response
-(aero/dynamic_stall.periodic_leishman_beddoes); the loads of that response are those of the
-case's quasi-static airfoil (linear, or its C81 table with its static stall).  Feeding the
-dynamic increments back into the equations of motion (an outer loop like the airload-dependent
-inflow's) is not done.
+The L-B states are made periodic over the azimuth at each station for the section history
+alpha(psi), U(psi), M(psi) of the converged response (aero/dynamic_stall.
+periodic_leishman_beddoes).  The dynamic coefficients are the quasi-static airfoil's (linear, or
+its C81 table with its static stall) plus the L-B increment, the model's dynamic value less its
+own static value at the same alpha and Mach, so that the static limit is the table:
+
+    C_dyn(psi) = C_table(alpha(psi), M(psi)) + C_LB(history up to psi) - C_LB,static(alpha(psi), M(psi)).
+
+:func:`stall_increments` gives the increments as a frozen field over (psi, r); trim/stall.py
+feeds them back into the equations of motion in an outer loop.
 
 Stations whose angle leaves |alpha| <= 45 deg somewhere on the revolution (reverse flow, the
 region around it) are outside the L-B model's range: their dynamic values are NaN.
@@ -25,13 +29,14 @@ from numpy.typing import NDArray
 from activerotor.aero.airfoil import Airfoil
 from activerotor.aero.blade_element import airloads
 from activerotor.aero.dynamic_stall import (NACA0012_M03, LBConstants, kirchhoff_f,
-                                            periodic_leishman_beddoes)
+                                            periodic_leishman_beddoes, static_coefficients)
+from activerotor.aero.section_airfoil import StallIncrements, TableAirfoil
 from activerotor.response.loads import smoothed_response
 
 if TYPE_CHECKING:
     from activerotor.response.forward import Response
 
-__all__ = ["StallMaps", "stall_maps"]
+__all__ = ["StallMaps", "stall_maps", "stall_increments"]
 
 #: the largest |alpha| (rad) of a station's revolution for which the L-B model is run
 LB_ALPHA_MAX = math.radians(45.0)
@@ -42,11 +47,11 @@ class StallMaps:
     """Maps over the azimuths ``psi`` (n_psi,) and aerodynamic stations ``x`` (n_x,), arrays
     (n_psi, n_x): ``alpha`` (rad; the mirrored section's angle in reverse flow for the linear
     airfoil, the unfolded angle for a table), ``mach``, ``U`` (/Omega R), ``cl``, ``cm`` of the
-    quasi-static airfoil the response was solved with; the L-B dynamic ``cl_dynamic``,
-    ``cm_dynamic``, separation point ``f_dynamic`` (f'') and vortex lift ``cn_vortex`` (NaN at
-    the stations outside the model, ``lb_station`` False); ``static_stall``: |alpha| beyond the
-    break alpha1 of the constants (f(alpha) < 0.7); ``dynamic_stall``: f'' < 0.7 or vortex lift
-    present."""
+    quasi-static airfoil (without increments); the dynamic ``cl_dynamic``, ``cd_dynamic``,
+    ``cm_dynamic`` (module docstring), the L-B separation point ``f_dynamic`` (f'') and vortex
+    lift ``cn_vortex`` (NaN at the stations outside the model, ``lb_station`` False);
+    ``static_stall``: |alpha| beyond the break alpha1 of the station's constants
+    (f(alpha) < 0.7); ``dynamic_stall``: f'' < 0.7 or vortex lift present."""
 
     psi: NDArray
     x: NDArray
@@ -56,13 +61,14 @@ class StallMaps:
     cl: NDArray
     cm: NDArray
     cl_dynamic: NDArray
+    cd_dynamic: NDArray
     cm_dynamic: NDArray
+    cd: NDArray
     f_dynamic: NDArray
     cn_vortex: NDArray
     lb_station: NDArray
     static_stall: NDArray
     dynamic_stall: NDArray
-    constants: LBConstants
 
     def loop(self, station: float) -> dict[str, NDArray | float]:
         """The hysteresis loop at the station nearest ``station`` (r/R): its radius and, over the
@@ -85,20 +91,23 @@ class StallMaps:
 
 
 def _quasi_static(airfoil, alpha: NDArray, mach: NDArray, x: NDArray
-                  ) -> tuple[NDArray, NDArray]:
-    """C_l, C_m of the response's airfoil at its own angle convention."""
+                  ) -> tuple[NDArray, NDArray, NDArray]:
+    """C_l, C_d, C_m of the response's airfoil at its own angle convention (no increments)."""
     if isinstance(airfoil, Airfoil):
-        return airfoil.cl_all_angles(alpha, mach), airfoil.cm_all_angles(alpha)
-    cl, _, cm = airfoil.coefficients(alpha, mach, x)
-    return cl, cm
+        return airfoil.cl_all_angles(alpha, mach), airfoil.cd(alpha), airfoil.cm_all_angles(alpha)
+    return airfoil.coefficients(alpha, mach, x)
 
 
-def stall_maps(response: "Response", constants: LBConstants = NACA0012_M03, n_psi: int = 72,
-               vortex: bool = True) -> StallMaps:
+def _constants_at(airfoil, x: float) -> LBConstants:
+    return airfoil.lb_at(x) if isinstance(airfoil, TableAirfoil) else NACA0012_M03
+
+
+def stall_maps(response: "Response", n_psi: int = 72, vortex: bool = True) -> StallMaps:
     """The disk maps of ``response`` on ``n_psi`` azimuths at the aerodynamic quadrature
-    stations, with the L-B response of every station in the model's range (module docstring).
-    ``constants``: the L-B constants of the airfoil (one Mach number; the section's Mach number
-    still sets beta and C_Na)."""
+    stations, with the L-B response of every station in the model's range (module docstring),
+    with the constants of the station's airfoil (a case's ``dynamic_stall`` block; NACA 0012 at
+    M = 0.3 by default and for the linear airfoil; the section's Mach number still sets beta and
+    C_Na)."""
     ffm, op = response.model, response.op
     psi = 2.0 * np.pi * np.arange(n_psi) / n_psi
     p, pd, pdd = smoothed_response(response.solution, psi, min(3 * ffm.rotor.n_blades,
@@ -110,16 +119,32 @@ def stall_maps(response: "Response", constants: LBConstants = NACA0012_M03, n_ps
     x = ffm.x[ia]
     alpha, mach = a["alpha"][:, ia], a["mach"][:, ia]
     U = np.hypot(a["U_T"][:, ia], a["U_P"][:, ia])
-    cl, cm = _quasi_static(ffm.rotor.airfoil, alpha, mach, x[None, :])
+    af = ffm.rotor.airfoil
+    cl, cd, cm = _quasi_static(af, alpha, mach, x[None, :])
     nan = np.full(alpha.shape, np.nan)
-    cld, cmd, fd, cnv = nan.copy(), nan.copy(), nan.copy(), nan.copy()
+    cld, cdd, cmd, fd, cnv = (nan.copy() for _ in range(5))
+    static = np.zeros(alpha.shape, bool)
     ok = (np.abs(alpha).max(axis=0) <= LB_ALPHA_MAX) & (U.min(axis=0) > 0.0)
     for j in np.nonzero(ok)[0]:
-        r = periodic_leishman_beddoes(alpha[:, j], U[:, j], np.minimum(mach[:, j], 0.95),
-                                      ffm.rotor.cbar, constants, vortex=vortex)
-        cld[:, j], cmd[:, j], fd[:, j], cnv[:, j] = r.cl, r.cm, r.f2, r.cn_v
-    static = kirchhoff_f(alpha, constants.alpha1, constants.S1, constants.S2) < 0.7
+        c = _constants_at(af, float(x[j]))
+        m = np.minimum(mach[:, j], 0.95)
+        r = periodic_leishman_beddoes(alpha[:, j], U[:, j], m, ffm.rotor.cbar, c, vortex=vortex)
+        st = static_coefficients(alpha[:, j], m, c)
+        cld[:, j] = cl[:, j] + r.cl - st["cl"]
+        cdd[:, j] = cd[:, j] + r.cd - st["cd"]
+        cmd[:, j] = cm[:, j] + r.cm - st["cm"]
+        fd[:, j], cnv[:, j] = r.f2, r.cn_v
+        static[:, j] = kirchhoff_f(alpha[:, j], c.alpha1, c.S1, c.S2) < 0.7
     dyn = np.where(ok[None, :], (fd < 0.7) | (np.abs(cnv) > 1e-3), False)
-    return StallMaps(psi=psi, x=x, alpha=alpha, mach=mach, U=U, cl=cl, cm=cm, cl_dynamic=cld,
-                     cm_dynamic=cmd, f_dynamic=fd, cn_vortex=cnv, lb_station=ok,
-                     static_stall=static & ok[None, :], dynamic_stall=dyn, constants=constants)
+    return StallMaps(psi=psi, x=x, alpha=alpha, mach=mach, U=U, cl=cl, cm=cm, cd=cd,
+                     cl_dynamic=cld, cd_dynamic=cdd, cm_dynamic=cmd, f_dynamic=fd, cn_vortex=cnv,
+                     lb_station=ok, static_stall=static, dynamic_stall=dyn)
+
+
+def stall_increments(maps: StallMaps) -> StallIncrements:
+    """The dynamic-stall increments of ``maps`` (dynamic less quasi-static C_l, C_d, C_m; zero
+    at the stations outside the model) as a frozen field over (psi, r)."""
+    def inc(dyn: NDArray, qs: NDArray) -> NDArray:
+        return np.where(maps.lb_station[None, :], np.nan_to_num(dyn - qs), 0.0)
+    return StallIncrements(maps.x, inc(maps.cl_dynamic, maps.cl), inc(maps.cd_dynamic, maps.cd),
+                           inc(maps.cm_dynamic, maps.cm))

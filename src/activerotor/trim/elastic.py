@@ -196,7 +196,8 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
          mode: str | None = None, options: ResponseOptions | None = None,
          tol: float = 1e-7, max_iter: int = 25, mode_update_deg: float = 1.0,
          progress: Callable[[str], None] | None = None,
-         start: "TrimResult | TrimStart | None" = None, guess: Controls | None = None) -> TrimResult:
+         start: "TrimResult | TrimStart | None" = None, guess: Controls | None = None,
+         airfoil=None) -> TrimResult:
     """Trim the elastic rotor of ``case`` in steady forward flight.
 
     ``mu`` (advance ratio in the shaft plane), ``inflow`` (a registered name,
@@ -212,7 +213,16 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
     time-FE solution and tangent and trim Jacobian (continuation).  ``guess``: initial controls
     (e.g. extrapolated from two neighbours), instead of ``start``'s or the rigid-blade trim's;
     with ``mode="none"`` the prescribed controls, instead of the case file's.
+    ``airfoil``: a section airfoil instead of the case's (the dynamic-stall outer loop's, with
+    its frozen increments; no warm start is reused then).  With
+    ``analysis.dynamic_stall: leishman-beddoes`` (and no ``airfoil``) the trim is that outer
+    loop (trim/stall.py).
     """
+    if airfoil is None and case.analysis.dynamic_stall != "none":
+        from activerotor.trim.stall import trim_dynamic_stall
+        return trim_dynamic_stall(case, mu=mu, inflow=inflow, mode=mode, options=options,
+                                  tol=tol, max_iter=max_iter, mode_update_deg=mode_update_deg,
+                                  progress=progress, guess=guess)
     t_start = time.perf_counter()
     f = case.flight
     mu = check_advance_ratio(f.mu if mu is None else float(mu), "mu")
@@ -239,8 +249,8 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
     base = case_controls(case)
     blade = BladeModel.from_case(case, n_elements=opts.elements)   # shared with the modal model
     warm = start.warm_start if start is not None else None
-    if warm is not None and not (warm.case == case and warm.mode == mode
-                                 and warm.options == opts):
+    if warm is not None and (airfoil is not None or not (warm.case == case and warm.mode == mode
+                                                         and warm.options == opts)):
         warm = None
     if guess is not None:          # mode "none": the prescribed controls themselves
         x0 = guess
@@ -264,9 +274,9 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
                                                    rigid_controls.degrees().items()))
     if model_in.requires_airloads:
         linear = get_inflow_model("drees")    # Fig. 2.7: start from linear inflow
-        state = _TrimState(case, opts, linear, mu, CW, timings, blade)
+        state = _TrimState(case, opts, linear, mu, CW, timings, blade, airfoil)
     else:
-        state = _TrimState(case, opts, model_in, mu, CW, timings, blade)
+        state = _TrimState(case, opts, model_in, mu, CW, timings, blade, airfoil)
     if warm is not None:
         state.ffm, state.theta_modes = warm.ffm, warm.theta_modes
         state.xi, state.tangent, state.J = warm.xi, warm.tangent, warm.J
@@ -404,8 +414,10 @@ class _TrimState:
     """Holds the aeroelastic model, the warm-start solution and the inflow fixed point."""
 
     def __init__(self, case: Case, opts: ResponseOptions, inflow_model: InflowModel, mu: float,
-                 CW: float, timings: dict[str, float], blade: BladeModel | None = None) -> None:
+                 CW: float, timings: dict[str, float], blade: BladeModel | None = None,
+                 airfoil=None) -> None:
         self.blade = blade
+        self.airfoil = airfoil
         self.case, self.opts, self.inflow_model, self.mu = case, opts, inflow_model, mu
         self.CT: float | None = CW if CW > 0 else None
         self.CW = CW
@@ -422,7 +434,7 @@ class _TrimState:
     def rebuild(self, theta_75: float) -> None:
         """A new modal basis at ``theta_75``: the modal solution and its tangent are dropped; the
         trim Jacobian (controls -> residuals) is kept as the starting Broyden estimate."""
-        self.ffm = build_model(self.case, theta_75, self.opts, self.blade)
+        self.ffm = build_model(self.case, theta_75, self.opts, self.blade, self.airfoil)
         self.theta_modes = theta_75
         self.xi = None
         self.tangent = None
