@@ -1,7 +1,10 @@
 """Airfoil-section cost and the deep-stall comparison of docs/airfoils.md (issue 26).
 
 Prints: the time of one C81 table lookup of C_l, C_d, C_m at N points against the linear airfoil
-(Kim 2005 Eqs. 2.174-2.177); the time per Leishman-Beddoes step; and, if the digitised
+(Kim 2005 Eqs. 2.174-2.177); the time per Leishman-Beddoes step; the time of a rotor trim
+(hingeless, mu = 0.3, C_T/sigma = 0.08) with the linear airfoil's own table (the same physics:
+the cost of the table), the NACA 0012 table and the table with L-B dynamic stall against the
+linear airfoil's, in the same run (ratios; budgets 1.2x and 2x); and, if the digitised
 McAlister et al. (1982) frame 10022 is given or other frames (MATLAB files with the fields M, k, alpha_0,
 delta_alpha, time_exp_cl, clt_exp, time_exp_cm, cmt_exp, as in the public repository
 luizpancini/BL-DSM-JFS-2021, ``NASA Data/frame_10022.mat``), the model against it.
@@ -14,15 +17,20 @@ from __future__ import annotations
 
 import math
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from _timing import best_of
+from study_stall import stall_case
 
 from activerotor.aero.airfoil import Airfoil
-from activerotor.aero.c81 import read_c81
+from activerotor.aero.c81 import read_c81, write_c81
+from activerotor.aero.section_airfoil import linear_airfoil_table
+from activerotor.case import resolve_airfoil_tables
 from activerotor.aero.dynamic_stall import NACA0012_M03, leishman_beddoes
+from activerotor.trim.elastic import trim
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -49,6 +57,24 @@ def lb_step() -> None:
     a = np.radians(10.0 + 10.0 * np.sin(k * S))
     t, _ = best_of(lambda: leishman_beddoes(a, S, 0.3, NACA0012_M03), repeat=3)
     print(f"Leishman-Beddoes: {t / S.size * 1e6:.1f} us per step (pure Python, {S.size} steps)")
+
+
+def trims(repeat: int = 2) -> None:
+    """Trim cost of the airfoil models relative to the linear airfoil (same run, best of
+    ``repeat``)."""
+    times = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        lin = stall_case(0.08, 0.3, "linear")
+        path = Path(tmp) / "linear.c81"
+        write_c81(linear_airfoil_table(Airfoil.from_spec(lin.airfoil)), path)
+        tab = resolve_airfoil_tables(lin.model_copy(update={"airfoil": lin.airfoil.model_copy(
+            update={"table": str(path)})}), Path(tmp))
+        cases = {"linear": lin, "linear table": tab}
+        cases.update({af: stall_case(0.08, 0.3, af) for af in ("naca0012", "naca0012+LB")})
+        for af, case in cases.items():
+            times[af], _ = best_of(lambda case=case: trim(case), repeat=repeat)
+    for af, t in times.items():
+        print(f"trim {af:12s}: {t:6.2f} s ({t / times['linear']:.2f}x the linear airfoil)")
 
 
 def frame(path: str) -> None:
@@ -84,6 +110,7 @@ def frame(path: str) -> None:
 if __name__ == "__main__":
     lookup()
     lb_step()
+    trims()
     for path in sys.argv[1:]:
         print(Path(path).name)
         frame(path)

@@ -14,7 +14,7 @@ import activerotor
 from activerotor.aero.airfoil import Airfoil
 from activerotor.aero.c81 import tabulate, write_c81
 from activerotor.aero.quasi_steady import circulatory_loads
-from activerotor.aero.section_airfoil import AirfoilSegment, TableAirfoil
+from activerotor.aero.section_airfoil import AirfoilSegment, TableAirfoil, linear_airfoil_table
 from activerotor.case import parse_case, resolve_airfoil_tables
 from activerotor.trim.elastic import trim
 
@@ -26,26 +26,10 @@ LINEAR = {"c0": 0.05, "c1": 5.73, "d0": 0.0095, "d1": 0.01, "d2": 0.2, "f0": -0.
 CHANGES = {"airfoil": LINEAR, "blade": {"uniform": {"ed": 0.01}}}
 
 
-def _half_angles() -> list[float]:
-    """Angles (deg, >= 0) of the tabulated linear airfoil: 2 deg steps where C_l is linear,
-    2.5 deg over the 20-45 deg blend of Airfoil.cl_all_angles and its reverse-flow image
-    135-160 deg, rows at 89.9/90.1 deg around the mirror model's moment step at U_T = 0;
-    93 rows in all (a C81 count has 2 digits)."""
-    return ([1.0] + list(np.arange(2.0, 21.0, 2.0)) + list(np.arange(22.5, 45.01, 2.5))
-            + [50.0, 60.0, 70.0, 80.0, 89.9, 90.1, 100.0, 110.0, 120.0, 130.0]
-            + list(np.arange(135.0, 157.51, 2.5)) + [160.0, 165.0, 170.0, 175.0, 180.0])
-
-
 def linear_table(af: Airfoil, path: Path) -> Path:
-    """A C81 file tabulating ``af`` over -180 ... 180 deg (Airfoil.full_range) and Mach
-    0 ... 0.9 by 0.02, written by the package's writer."""
-    half = _half_angles()
-    alpha = sorted({0.0, *half, *(-h for h in half)})
-    mach = np.round(np.arange(0.0, 0.9001, 0.02), 2)
-    t = tabulate("linear airfoil", lambda a, m: af.full_range(a, m)[0],
-                 lambda a, m: af.full_range(a, m)[1], lambda a, m: af.full_range(a, m)[2],
-                 alpha, mach)
-    write_c81(t, path)
+    """The package's table of ``af`` (section_airfoil.linear_airfoil_table), written by the
+    package's writer."""
+    write_c81(linear_airfoil_table(af), path)
     return path
 
 

@@ -14,7 +14,7 @@ import pytest
 import activerotor
 from activerotor.aero.c81 import read_c81
 from activerotor.aero.dynamic_stall import (NACA0012_M03, leishman_beddoes,
-                                            periodic_leishman_beddoes)
+                                            periodic_leishman_beddoes, static_coefficients)
 from activerotor.aero.flap_indicial import IndicialConstants, circulatory_deficiency
 from activerotor.aero.theodorsen import theodorsen_function
 from activerotor.case import parse_case, resolve_airfoil_tables
@@ -92,13 +92,15 @@ def _naca_case(ct_sigma: float, mu: float):
 
 def test_disk_maps_of_a_trimmed_response():
     """Hingeless rotor with the NACA 0012 table, C_T/sigma = 0.08, mu = 0.3: the map's quasi-static
-    C_l is the table at the map's alpha and Mach, and a station's dynamic C_l is the L-B march of
-    its own alpha(psi), U(psi), M(psi) (independent march here)."""
+    C_l is the table at the map's alpha and Mach, and a station's dynamic C_l is the table's plus
+    the L-B march of its own alpha(psi), U(psi), M(psi) (independent march here) less the
+    model's static value."""
     r = trim(_naca_case(0.08, 0.3))
     m = stall_maps(r.response, n_psi=72)
     t = read_c81(NACA)
     np.testing.assert_allclose(m.cl, t.cl(m.alpha, m.mach), atol=1e-12)
-    assert m.lb_station.sum() > 0.6 * m.x.size and not m.lb_station[0]   # reverse flow inboard
+    # the L-B range: outboard of the region where U_T -> 0 on the retreating side (mu = 0.3)
+    assert m.lb_station[m.x >= 0.5].all() and not m.lb_station[m.x < 0.4].any()
     j = int(np.argmin(np.abs(m.x - 0.75)))
     n = m.psi.size
     revs = 8
@@ -107,6 +109,56 @@ def test_disk_maps_of_a_trimmed_response():
                                          / r.response.model.rotor.cbar)])
     ref = leishman_beddoes(np.tile(m.alpha[:, j], revs), S, np.tile(m.mach[:, j], revs),
                            NACA0012_M03, q=np.zeros(S.size), impulsive=False)
-    np.testing.assert_allclose(m.cl_dynamic[:, j], ref.cl[-n:], atol=1e-5)
+    st = static_coefficients(m.alpha[:, j], m.mach[:, j], NACA0012_M03)
+    np.testing.assert_allclose(m.cl_dynamic[:, j], m.cl[:, j] + ref.cl[-n:] - st["cl"], atol=1e-5)
+    np.testing.assert_allclose(m.cm_dynamic[:, j], m.cm[:, j] + ref.cm[-n:] - st["cm"], atol=1e-5)
     lp = m.loop(0.75)
     assert lp["x"] == m.x[j] and lp["cl_dynamic"].shape == (n,)
+
+
+def test_increments_enter_the_section_loads():
+    """A table airfoil with increments: C_l, C_d, C_m grow by the field's bilinear value at
+    (psi, r) (periodic in psi), and the section loads by k U^2 times them."""
+    from activerotor.aero.airfoil import Airfoil
+    from activerotor.aero.quasi_steady import circulatory_loads, lock_factor
+    from activerotor.aero.section_airfoil import StallIncrements, TableAirfoil
+    x = np.array([0.5, 0.7, 0.9])
+    n = 8
+    g = np.arange(n)[:, None] * 0.1 + x[None, :]            # linear in psi index and x
+    inc = StallIncrements(x, g, 0.1 * g, -0.01 * g)
+    af = TableAirfoil(Airfoil(), (), 5.73)
+    dyn = dataclasses.replace(af, increments=inc)
+    psi = np.array([0.0, 2 * math.pi / n * 2.5, 2 * math.pi - 1e-9, 2 * math.pi / n * 7.5])
+    xx = np.array([0.6, 0.7, 0.9, 0.8])
+    want = np.array([0.6, 0.25 + 0.7, 0.9 + 0.0, 0.8 + 0.5 * 0.7])   # last: between 7 and 0
+    il, idd, im = inc(psi, xx)
+    np.testing.assert_allclose(il, want, atol=1e-8)
+    a0, a1 = (t.coefficients(0.05, 0.4, xx, psi) for t in (af, dyn))
+    np.testing.assert_allclose(a1[0] - a0[0], want, atol=1e-8)
+    UT, UP = 0.8, -0.04
+    q0 = circulatory_loads(0.0, UT, UP, af, 6.34, 5.73, 0.08, 0.0, 0.58, xx, psi)
+    q1 = circulatory_loads(0.0, UT, UP, dyn, 6.34, 5.73, 0.08, 0.0, 0.58, xx, psi)
+    k, U = lock_factor(6.34, 5.73), math.hypot(UT, UP)
+    np.testing.assert_allclose(q1.L_w - q0.L_w, k * U * (il * UT - idd * UP), atol=1e-12)
+    np.testing.assert_allclose(q1.M_phi - q0.M_phi, k * 0.08 * U * U * im, atol=1e-12)
+
+
+def test_case_keys_of_dynamic_stall():
+    from activerotor.aero.section_airfoil import section_airfoil
+    from activerotor.errors import InputError
+    d = example_dict("hingeless")
+    d["analysis"] = dict(d["analysis"], dynamic_stall="leishman-beddoes")
+    d["airfoil"] = {"table": str(NACA), "c1": 5.73, "dynamic_stall": {"alpha1": 14.0, "Tf": 2.5}}
+    d["blade"] = dict(d["blade"], airfoil_segments=[{"start": 0.9, "end": 1.0, "table": str(NACA),
+                                                      "dynamic_stall": {"cn1": 1.2}}])
+    case = parse_case(d)
+    af = section_airfoil(case.airfoil, case.blade.airfoil_segments, dynamic_stall=True)
+    assert af.lb_at(0.5).alpha1 == 14.0 and af.lb_at(0.5).Tf == 2.5
+    assert af.lb_at(0.5).S1 == NACA0012_M03.S1
+    assert af.lb_at(0.95).cn1 == 1.2 and af.lb_at(0.95).alpha1 == NACA0012_M03.alpha1
+    with pytest.raises(InputError, match="analysis.dynamic_stall"):
+        parse_case(dict(d, analysis=dict(d["analysis"], dynamic_stall="beddoes")))
+    with pytest.raises(InputError, match="airfoil.dynamic_stall.S1"):
+        parse_case(dict(d, airfoil=dict(d["airfoil"], dynamic_stall={"S1": -1.0})))
+    lin = section_airfoil(parse_case(example_dict("hingeless")).airfoil, (), dynamic_stall=True)
+    assert lin.lb_at(0.5) is NACA0012_M03          # the linear airfoil as a full-range base

@@ -306,3 +306,59 @@ def ibc_history_plot(result, path: str | Path, name: str = "") -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
+
+
+def stall_map_plot(maps, path: str | Path, title: str = "") -> Path:
+    """Disk maps of a response's stall (response/stall.StallMaps): the section angle of attack
+    (deg) and the dynamic C_l over (psi, r), seen from above (psi = 0 aft, rotation
+    counterclockwise, advancing side right), the trailing-edge stall region (f'' < 0.7 or
+    vortex lift) outlined in black, the static-stall region (|alpha| beyond alpha1) in white
+    dashes; stations outside the L-B model (reverse flow) blank in the C_l map."""
+    psi = np.append(maps.psi, 2.0 * np.pi)
+    close = lambda a: np.vstack([a, a[:1]])          # noqa: E731 (periodic closure)
+    P, X = np.meshgrid(psi, maps.x, indexing="ij")
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.8), subplot_kw={"projection": "polar"})
+    panels = ((np.degrees(maps.alpha), "angle of attack (deg)", "coolwarm"),
+              (maps.cl_dynamic, "dynamic C_l", "viridis"))
+    for ax, (v, label, cmap) in zip(axes, panels):
+        vv = close(np.clip(v, -30.0, 30.0) if label.startswith("angle") else v)
+        m = ax.pcolormesh(P, X, vv, shading="gouraud", cmap=cmap)
+        fig.colorbar(m, ax=ax, shrink=0.75, label=label)
+        for mask, style in ((maps.dynamic_stall, "k-"), (maps.static_stall, "w--")):
+            if mask.any() and not mask.all():
+                ax.contour(P, X, close(mask.astype(float)), levels=[0.5],
+                           colors=style[0], linestyles=style[1:])
+        ax.set_theta_zero_location("S")
+        ax.set_theta_direction(1)
+        ax.set_ylim(0.0, 1.0)
+        ax.set_title(label, fontsize=9)
+    fig.suptitle(title + "  (black: dynamic stall, white dashes: static stall)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def hysteresis_plot(maps, stations, path: str | Path, title: str = "") -> Path:
+    """C_l and C_m against alpha over one revolution at the stations nearest ``stations``
+    (r/R): the quasi-static airfoil's and the dynamic (L-B) loops."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for s in stations:
+        lp = maps.loop(float(s))
+        a = np.degrees(lp["alpha"])
+        for ax, key in zip(axes, ("cl", "cm")):
+            line, = ax.plot(np.append(a, a[0]), np.append(lp[key + "_dynamic"],
+                                                          lp[key + "_dynamic"][0]),
+                            label=f"r/R = {lp['x']:.2f} dynamic")
+            ax.plot(a, lp[key], ".", ms=3, color=line.get_color(),
+                    label=f"r/R = {lp['x']:.2f} quasi-static")
+    for ax, lab in zip(axes, ("C_l", "C_m (c/4)")):
+        ax.set_xlabel("angle of attack (deg)")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

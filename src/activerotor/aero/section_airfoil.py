@@ -26,12 +26,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from activerotor.aero.airfoil import Airfoil
-from activerotor.aero.c81 import C81Table, read_c81
+from activerotor.aero.c81 import C81Table, read_c81, tabulate
 from activerotor.aero.dynamic_stall import NACA0012_M03, LBConstants
 from activerotor.errors import InputError
 
-__all__ = ["AirfoilSegment", "StallIncrements", "TableAirfoil", "read_airfoil_table",
-           "section_airfoil"]
+__all__ = ["AirfoilSegment", "StallIncrements", "TableAirfoil", "linear_airfoil_table",
+           "read_airfoil_table", "section_airfoil"]
 
 
 @lru_cache(maxsize=32)
@@ -177,3 +177,18 @@ def section_airfoil(airfoil: Any, segments: Any = (), dynamic_stall: bool = Fals
                  for i, s in enumerate(segments))
     return TableAirfoil(base, segs, float(airfoil.c1),
                         lb_constants(getattr(airfoil, "dynamic_stall", None)))
+
+
+def linear_airfoil_table(af: Airfoil, title: str = "linear airfoil") -> C81Table:
+    """A C81 table of the linear airfoil over -180 ... 180 deg (Airfoil.full_range) and Mach
+    0 ... 0.9 by 0.02: 2 deg rows where C_l is linear, 2.5 deg over the 20-45 deg blend of
+    Airfoil.cl_all_angles and its reverse-flow image 135-160 deg, rows at +-89.9/90.1 deg around
+    the mirror model's moment step at U_T = 0; 93 rows (a C81 count has 2 digits)."""
+    half = ([1.0] + list(np.arange(2.0, 21.0, 2.0)) + list(np.arange(22.5, 45.01, 2.5))
+            + [50.0, 60.0, 70.0, 80.0, 89.9, 90.1, 100.0, 110.0, 120.0, 130.0]
+            + list(np.arange(135.0, 157.51, 2.5)) + [160.0, 165.0, 170.0, 175.0, 180.0])
+    alpha = sorted({0.0, *half, *(-h for h in half)})
+    mach = np.round(np.arange(0.0, 0.9001, 0.02), 2)
+    return tabulate(title, lambda a, m: af.full_range(a, m)[0],
+                    lambda a, m: af.full_range(a, m)[1], lambda a, m: af.full_range(a, m)[2],
+                    alpha, mach)

@@ -13,8 +13,10 @@ own static value at the same alpha and Mach, so that the static limit is the tab
 :func:`stall_increments` gives the increments as a frozen field over (psi, r); trim/stall.py
 feeds them back into the equations of motion in an outer loop.
 
-Stations whose angle leaves |alpha| <= 45 deg somewhere on the revolution (reverse flow, the
-region around it) are outside the L-B model's range: their dynamic values are NaN.
+Stations whose angle leaves |alpha| <= 30 deg or whose speed drops below U = 0.15 Omega R
+somewhere on the revolution (reverse flow and the region around it, where U_T -> 0 swings alpha
+through +-90 deg within a few semichords) are outside the L-B model's range: their dynamic
+values are NaN and their increments zero.
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ from activerotor.aero.blade_element import airloads
 from activerotor.aero.dynamic_stall import (NACA0012_M03, LBConstants, kirchhoff_f,
                                             periodic_leishman_beddoes, static_coefficients)
 from activerotor.aero.section_airfoil import StallIncrements, TableAirfoil
+from activerotor.errors import InputError
+from activerotor.response.aeroelastic import ForwardFlightModel
 from activerotor.response.loads import smoothed_response
 
 if TYPE_CHECKING:
@@ -38,8 +42,10 @@ if TYPE_CHECKING:
 
 __all__ = ["StallMaps", "stall_maps", "stall_increments"]
 
-#: the largest |alpha| (rad) of a station's revolution for which the L-B model is run
-LB_ALPHA_MAX = math.radians(45.0)
+#: the largest |alpha| (rad) and the smallest section speed (/Omega R) of a station's revolution
+#: for which the L-B model is run
+LB_ALPHA_MAX = math.radians(30.0)
+LB_U_MIN = 0.15
 
 
 @dataclass(frozen=True)
@@ -109,6 +115,8 @@ def stall_maps(response: "Response", n_psi: int = 72, vortex: bool = True) -> St
     M = 0.3 by default and for the linear airfoil; the section's Mach number still sets beta and
     C_Na)."""
     ffm, op = response.model, response.op
+    if not isinstance(ffm, ForwardFlightModel):
+        raise InputError("response", type(ffm).__name__, "a response of the forward-flight model")
     psi = 2.0 * np.pi * np.arange(n_psi) / n_psi
     p, pd, pdd = smoothed_response(response.solution, psi, min(3 * ffm.rotor.n_blades,
                                                                n_psi // 2 - 1))
@@ -124,7 +132,7 @@ def stall_maps(response: "Response", n_psi: int = 72, vortex: bool = True) -> St
     nan = np.full(alpha.shape, np.nan)
     cld, cdd, cmd, fd, cnv = (nan.copy() for _ in range(5))
     static = np.zeros(alpha.shape, bool)
-    ok = (np.abs(alpha).max(axis=0) <= LB_ALPHA_MAX) & (U.min(axis=0) > 0.0)
+    ok = (np.abs(alpha).max(axis=0) <= LB_ALPHA_MAX) & (U.min(axis=0) >= LB_U_MIN)
     for j in np.nonzero(ok)[0]:
         c = _constants_at(af, float(x[j]))
         m = np.minimum(mach[:, j], 0.95)

@@ -7,13 +7,14 @@ dynamic-stall increments Delta C_l, C_d, C_m(psi, r) (dynamic less the model's o
 value, so the static limit stays the airfoil's table); the increments, frozen, are added to the
 section coefficients of the equations of motion and the loads, and the rotor is re-trimmed,
 until the controls change by less than ``tol_deg`` between cycles.  The increments are
-relaxed, Delta_k = Delta_k-1 + w (Delta_new - Delta_k-1), with ``relaxation`` w.
+relaxed, Delta_k = Delta_k-1 + w (Delta_new - Delta_k-1) (Delta_0 = 0), with ``relaxation`` w.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -48,12 +49,13 @@ def trim_dynamic_stall(case: Case, *, relaxation: float = 1.0, tol_deg: float = 
     for cycle in range(1, max_cycles + 1):
         new = stall_increments(stall_maps(r.response, n_psi=n_psi))
         d_cl = float(np.abs(new.dcl - (inc.dcl if inc is not None else 0.0)).max())
-        if inc is not None and relaxation < 1.0:
+        if relaxation < 1.0:
+            prev = inc if inc is not None else StallIncrements(new.x, *(0.0 * new.dcl,) * 3)
             new = StallIncrements(new.x, *(old + relaxation * (nw - old) for old, nw in
-                                           ((inc.dcl, new.dcl), (inc.dcd, new.dcd),
-                                            (inc.dcm, new.dcm))))
+                                           ((prev.dcl, new.dcl), (prev.dcd, new.dcd),
+                                            (prev.dcm, new.dcm))))
         inc = new
-        kw = dict(trim_kwargs, guess=r.controls)
+        kw: dict[str, Any] = dict(trim_kwargs, guess=r.controls)
         r_new = trim(case, airfoil=replace(base, increments=inc), progress=progress, **kw)
         change = float(np.degrees(np.max(np.abs(r_new.controls.vector()
                                                - r.controls.vector()))))
