@@ -1,6 +1,6 @@
 """Retreating-blade stall of the hingeless rotor (docs/airfoils.md Sec. 6): the thesis's linear
 airfoil, the NACA 0012 C81 table (quasi-static stall) and the table with Leishman-Beddoes dynamic
-stall coupled in the trim, at mu = 0.3 and C_T/sigma = 0.08, 0.10, 0.12 (examples/hingeless.yaml,
+stall coupled in the trim, at mu = 0.3 and C_T/sigma = 0.08, 0.10, 0.11, 0.12 (examples/hingeless.yaml,
 Drees inflow, propulsive trim).
 
 Prints per case: the controls, C_P/sigma, the tip elastic twist and the torsion moment at 0.3 R
@@ -21,6 +21,7 @@ import numpy as np
 import yaml
 
 from activerotor.case import parse_case, resolve_airfoil_tables
+from activerotor.errors import ConvergenceError
 from activerotor.plots import hysteresis_plot, stall_map_plot
 from activerotor.response.stall import stall_maps
 from activerotor.trim.elastic import trim
@@ -66,9 +67,13 @@ def run(ct_sigma: float, mu: float, airfoil: str) -> dict:
 def main(figures: bool) -> None:
     mu = 0.3
     rows = []
-    for cts in (0.08, 0.10, 0.12):
+    for cts in (0.08, 0.10, 0.11, 0.12):
         for af in AIRFOILS:
-            row = run(cts, mu, af)
+            try:
+                row = run(cts, mu, af)
+            except ConvergenceError as exc:
+                print(f"CT/s {cts:.2f} {af}: {exc}", flush=True)
+                continue
             rows.append(row)
             print(" | ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{v}"
                              for k, v in row.items() if not k.startswith("_")), flush=True)

@@ -83,9 +83,9 @@ def linear_trims(tmp_path_factory):
 def test_tabulated_linear_airfoil_gives_the_linear_trim(linear_trims, which):
     """Hingeless rotor, mu = 0.35 (reverse flow on the retreating side), propulsive trim: a C81
     table of the linear airfoil (as the whole airfoil, or as a segment 0.5-1 R over the linear
-    base) gives the linear model's controls, power and 4/rev hub loads to interpolation accuracy.
-    Measured (docs/airfoils.md Sec. 4): controls 3e-4 deg, power 1e-4, 4/rev loads 0.5 %; the
-    7-column rounding (5e-5) and PCHIP between the 2-2.5 deg rows make the rest."""
+    base) gives the linear model's controls, power and 4/rev hub loads to interpolation accuracy
+    (the 7-column rounding and PCHIP between the rows; measured values in docs/airfoils.md
+    Sec. 4)."""
     ref, r = linear_trims["linear"], linear_trims[which]
     c0, c1 = ref.controls.degrees(), r.controls.degrees()
     for k in c0:

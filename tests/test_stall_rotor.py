@@ -50,7 +50,7 @@ def test_periodic_attached_circulatory_equals_indicial(U, M):
 
 def test_periodic_attached_equals_theodorsen_at_low_mach():
     """Incompressible limit with the Jones constants and C_Na = 2 pi: the circulatory lift is
-    2 pi C(k) alpha_hat to the accuracy of the Jones fit of C(k) (1.2 %, docs/airfoils.md)."""
+    2 pi C(k) alpha_hat to the accuracy of the Jones fit of C(k) (docs/airfoils.md Sec. 5)."""
     c = dataclasses.replace(NACA0012_M03, cn_alpha0=2 * math.pi, A1=0.165, b1=0.0455,
                             A2=0.335, b2=0.3)
     cbar, U = 0.08, 0.4
@@ -162,3 +162,31 @@ def test_case_keys_of_dynamic_stall():
         parse_case(dict(d, airfoil=dict(d["airfoil"], dynamic_stall={"S1": -1.0})))
     lin = section_airfoil(parse_case(example_dict("hingeless")).airfoil, (), dynamic_stall=True)
     assert lin.lb_at(0.5) is NACA0012_M03          # the linear airfoil as a full-range base
+
+
+@pytest.mark.slow
+def test_retreating_blade_stall(tmp_path):
+    """Hingeless rotor, mu = 0.3 (docs/airfoils.md Sec. 6): at C_T/sigma = 0.08 the NACA 0012
+    table trims within 10 % of the linear airfoil's power, unstalled on the retreating side; at
+    0.12 it stalls there: power, elastic twist and 4/rev loads well above the linear airfoil's.
+    The dynamic-stall trim converges at 0.10; the figures are written."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from study_stall import run, stall_case
+    from activerotor.plots import hysteresis_plot, stall_map_plot
+    lo = {af: run(0.08, 0.3, af) for af in ("linear", "naca0012")}
+    hi = {af: run(0.12, 0.3, af) for af in ("linear", "naca0012")}
+    assert abs(lo["naca0012"]["CP/s x1e3"] / lo["linear"]["CP/s x1e3"] - 1) < 0.1
+    assert lo["naca0012"]["static_stall_fraction"] < 0.02
+    assert hi["naca0012"]["CP/s x1e3"] > 1.2 * hi["linear"]["CP/s x1e3"]
+    assert hi["naca0012"]["tip twist pp/2 deg"] > 2 * hi["linear"]["tip twist pp/2 deg"]
+    assert hi["naca0012"]["4/rev index x1e4"] > 1.5 * hi["linear"]["4/rev index x1e4"]
+    m = stall_maps(hi["naca0012"]["_response"])
+    retreating = (m.psi > np.pi)[:, None] & (m.x > 0.6)[None, :]
+    advancing = (m.psi < np.pi)[:, None] & (m.x > 0.6)[None, :] & (m.mach < 0.5)
+    assert m.static_stall[retreating].mean() > 0.3 and not m.static_stall[advancing].any()
+    ds = trim(stall_case(0.10, 0.3, "naca0012+LB"))
+    md = stall_maps(ds.response)
+    assert np.isfinite(md.cl_dynamic[:, md.lb_station]).all()
+    assert stall_map_plot(md, tmp_path / "maps.png").stat().st_size > 10_000
+    assert hysteresis_plot(md, (0.75, 0.95), tmp_path / "loops.png").stat().st_size > 10_000

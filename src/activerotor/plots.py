@@ -312,8 +312,9 @@ def stall_map_plot(maps, path: str | Path, title: str = "") -> Path:
     """Disk maps of a response's stall (response/stall.StallMaps): the section angle of attack
     (deg) and the dynamic C_l over (psi, r), seen from above (psi = 0 aft, rotation
     counterclockwise, advancing side right), the trailing-edge stall region (f'' < 0.7 or
-    vortex lift) outlined in black, the static-stall region (|alpha| beyond alpha1) in white
-    dashes; stations outside the L-B model (reverse flow) blank in the C_l map."""
+    vortex lift) outlined in black, the static-stall region (the airfoil's lift slope below
+    half its alpha = 0 value) in white dashes; stations outside the L-B model (reverse flow)
+    blank in the C_l map."""
     psi = np.append(maps.psi, 2.0 * np.pi)
     close = lambda a: np.vstack([a, a[:1]])          # noqa: E731 (periodic closure)
     P, X = np.meshgrid(psi, maps.x, indexing="ij")

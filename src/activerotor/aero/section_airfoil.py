@@ -183,8 +183,9 @@ def linear_airfoil_table(af: Airfoil, title: str = "linear airfoil") -> C81Table
     """A C81 table of the linear airfoil over -180 ... 180 deg (Airfoil.full_range) and Mach
     0 ... 0.9 by 0.02: 2 deg rows where C_l is linear, 2.5 deg over the 20-45 deg blend of
     Airfoil.cl_all_angles and its reverse-flow image 135-160 deg, rows at +-89.9/90.1 deg around
-    the mirror model's moment step at U_T = 0; 93 rows (a C81 count has 2 digits)."""
-    half = ([1.0] + list(np.arange(2.0, 21.0, 2.0)) + list(np.arange(22.5, 45.01, 2.5))
+    the mirror model's moment step at U_T = 0, and +-0.25, 0.5, 1 deg around the kink of
+    d1 |alpha| at 0 (PCHIP rounds it); 97 rows (a C81 count has 2 digits)."""
+    half = ([0.25, 0.5, 1.0] + list(np.arange(2.0, 21.0, 2.0)) + list(np.arange(22.5, 45.01, 2.5))
             + [50.0, 60.0, 70.0, 80.0, 89.9, 90.1, 100.0, 110.0, 120.0, 130.0]
             + list(np.arange(135.0, 157.51, 2.5)) + [160.0, 165.0, 170.0, 175.0, 180.0])
     alpha = sorted({0.0, *half, *(-h for h in half)})

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 
 from activerotor.aero.airfoil import Airfoil
 from activerotor.aero.blade_element import airloads
-from activerotor.aero.dynamic_stall import (NACA0012_M03, LBConstants, kirchhoff_f,
+from activerotor.aero.dynamic_stall import (NACA0012_M03, LBConstants,
                                             periodic_leishman_beddoes, static_coefficients)
 from activerotor.aero.section_airfoil import StallIncrements, TableAirfoil
 from activerotor.errors import InputError
@@ -56,8 +56,9 @@ class StallMaps:
     quasi-static airfoil (without increments); the dynamic ``cl_dynamic``, ``cd_dynamic``,
     ``cm_dynamic`` (module docstring), the L-B separation point ``f_dynamic`` (f'') and vortex
     lift ``cn_vortex`` (NaN at the stations outside the model, ``lb_station`` False);
-    ``static_stall``: |alpha| beyond the break alpha1 of the station's constants
-    (f(alpha) < 0.7); ``dynamic_stall``: f'' < 0.7 or vortex lift present."""
+    ``static_stall``: the quasi-static airfoil's lift-curve slope dC_l/dalpha at (alpha, M)
+    below half its slope at alpha = 0 (the table's own, Mach-dependent stall);
+    ``dynamic_stall``: f'' < 0.7 or vortex lift present."""
 
     psi: NDArray
     x: NDArray
@@ -129,9 +130,14 @@ def stall_maps(response: "Response", n_psi: int = 72, vortex: bool = True) -> St
     U = np.hypot(a["U_T"][:, ia], a["U_P"][:, ia])
     af = ffm.rotor.airfoil
     cl, cd, cm = _quasi_static(af, alpha, mach, x[None, :])
+    h = math.radians(0.5)
+
+    def slope(a: NDArray) -> NDArray:
+        return (_quasi_static(af, a + h, mach, x[None, :])[0]
+                - _quasi_static(af, a - h, mach, x[None, :])[0]) / (2 * h)
+    static = slope(alpha) < 0.5 * slope(np.zeros_like(alpha))
     nan = np.full(alpha.shape, np.nan)
     cld, cdd, cmd, fd, cnv = (nan.copy() for _ in range(5))
-    static = np.zeros(alpha.shape, bool)
     ok = (np.abs(alpha).max(axis=0) <= LB_ALPHA_MAX) & (U.min(axis=0) >= LB_U_MIN)
     for j in np.nonzero(ok)[0]:
         c = _constants_at(af, float(x[j]))
@@ -142,11 +148,10 @@ def stall_maps(response: "Response", n_psi: int = 72, vortex: bool = True) -> St
         cdd[:, j] = cd[:, j] + r.cd - st["cd"]
         cmd[:, j] = cm[:, j] + r.cm - st["cm"]
         fd[:, j], cnv[:, j] = r.f2, r.cn_v
-        static[:, j] = kirchhoff_f(alpha[:, j], c.alpha1, c.S1, c.S2) < 0.7
     dyn = np.where(ok[None, :], (fd < 0.7) | (np.abs(cnv) > 1e-3), False)
     return StallMaps(psi=psi, x=x, alpha=alpha, mach=mach, U=U, cl=cl, cm=cm, cd=cd,
                      cl_dynamic=cld, cd_dynamic=cdd, cm_dynamic=cmd, f_dynamic=fd, cn_vortex=cnv,
-                     lb_station=ok, static_stall=static, dynamic_stall=dyn)
+                     lb_station=ok, static_stall=static & ok[None, :], dynamic_stall=dyn)
 
 
 def stall_increments(maps: StallMaps) -> StallIncrements:
