@@ -44,7 +44,7 @@ def lookup() -> None:
     for n in (200, 5000):
         a = rng.uniform(-0.3, 0.3, n)
         m = rng.uniform(0.2, 0.7, n)
-        tt, _ = best_of(lambda a=a, m=m: (t.cl(a, m), t.cd(a, m), t.cm(a, m)), repeat=5)
+        tt, _ = best_of(lambda a=a, m=m: t.coefficients(a, m), repeat=5)
         tl, _ = best_of(lambda a=a, m=m: (af.cl_all_angles(a, m), af.cd(a), af.cm_all_angles(a)),
                         repeat=5)
         print(f"lookup N={n:5d}: C81 table {tt * 1e6:8.1f} us, linear airfoil {tl * 1e6:8.1f} us "

@@ -5,8 +5,8 @@ Drees inflow, propulsive trim).
 
 Prints per case: the controls, C_P/sigma, the tip elastic twist and the torsion moment at 0.3 R
 (half peak-to-peak), the 4/rev hub loads (vertical force, vibration index of Eq. 4.1), the stalled fraction of the disk
-and the extremes of alpha, C_l, C_m; writes the disk maps and hysteresis loops of the dynamic
-stall cases to docs/images/ (``--figures``).  Takes a few minutes (the dynamic-stall trims).
+and the extremes of alpha, C_l, C_m; writes the disk maps and hysteresis loops of the table
+cases to docs/images/ (``--figures``).  Takes a few minutes (the dynamic-stall trims).
 
 Run:  PYTHONPATH=src python benchmarks/study_stall.py [--figures]
 """
@@ -77,13 +77,18 @@ def main(figures: bool) -> None:
             rows.append(row)
             print(" | ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{v}"
                              for k, v in row.items() if not k.startswith("_")), flush=True)
-            if figures and af.endswith("+LB"):
-                maps = stall_maps(row["_response"])
-                tag = f"stall_ct{int(round(cts * 100)):03d}_mu{int(round(mu * 100)):02d}"
-                stall_map_plot(maps, ROOT / f"docs/images/{tag}_maps.png",
-                               f"hingeless, mu = {mu}, C_T/sigma = {cts}, NACA 0012 + L-B")
-                hysteresis_plot(maps, (0.55, 0.75, 0.95), ROOT / f"docs/images/{tag}_loops.png",
-                                f"hingeless, mu = {mu}, C_T/sigma = {cts}: loops")
+            if figures and af != "linear":
+                figure(row["_response"], cts, mu, af)
+
+
+def figure(response, cts: float, mu: float, af: str) -> None:
+    """docs/images/stall_ctNNN_muMM_AIRFOIL_{maps,loops}.png of a response."""
+    maps = stall_maps(response)
+    tag = f"stall_ct{int(round(cts * 100)):03d}_mu{int(round(mu * 100)):02d}_{af.replace('+', '_')}"
+    stall_map_plot(maps, ROOT / f"docs/images/{tag}_maps.png",
+                   f"hingeless, mu = {mu}, C_T/sigma = {cts}, {af}")
+    hysteresis_plot(maps, (0.55, 0.75, 0.95), ROOT / f"docs/images/{tag}_loops.png",
+                    f"hingeless, mu = {mu}, C_T/sigma = {cts}, {af}: loops")
 
 
 if __name__ == "__main__":

@@ -71,30 +71,38 @@ class C81Block:
                                                               extrapolate=True))
 
     def __call__(self, alpha: ArrayLike, mach: ArrayLike) -> NDArray:
-        al, ma = np.broadcast_arrays(np.asarray(alpha, dtype=float), np.asarray(mach, dtype=float))
-        shape = al.shape
-        al = np.mod(al.ravel() + math.pi, 2.0 * math.pi) - math.pi
-        ma = ma.ravel()
-        pp = self._interp
-        x = pp.x
-        c = pp.c                                      # (4, n_alpha - 1, n_mach)
-        i = np.clip(np.searchsorted(x, al, side="right") - 1, 0, x.size - 2)
-        dx = al - x[i]
-        m = np.asarray(self.mach)
-        if m.size == 1:
-            j = np.zeros(al.size, dtype=int)
-            t = np.zeros(al.size)
-            jp = j
-        else:
-            mc = np.clip(ma, m[0], m[-1])
-            j = np.clip(np.searchsorted(m, mc, side="right") - 1, 0, m.size - 2)
-            t = (mc - m[j]) / (m[j + 1] - m[j])
-            jp = j + 1
+        return _evaluate(self._interp.x, np.asarray(self.mach), self._interp.c, alpha, mach)
 
-        def cubic(col: NDArray) -> NDArray:
-            return ((c[0, i, col] * dx + c[1, i, col]) * dx + c[2, i, col]) * dx + c[3, i, col]
-        out = (1.0 - t) * cubic(j) + t * cubic(jp)
-        return out.reshape(shape)
+
+def _evaluate(x: NDArray, m: NDArray, c: NDArray, alpha: ArrayLike, mach: ArrayLike) -> NDArray:
+    """The scheme of the module docstring on the PCHIP breakpoints ``x`` (rad) and coefficients
+    ``c`` (4, n_alpha - 1, n_mach, ...) at the Mach numbers ``m``; trailing axes of ``c`` (several
+    blocks on one grid) come out as trailing axes of the result."""
+    al, ma = np.broadcast_arrays(np.asarray(alpha, dtype=float), np.asarray(mach, dtype=float))
+    shape = al.shape
+    al = np.mod(al.ravel() + math.pi, 2.0 * math.pi) - math.pi
+    ma = ma.ravel()
+    i = np.clip(np.searchsorted(x, al, side="right") - 1, 0, x.size - 2)
+    dx = al - x[i]
+    if m.size == 1:
+        j = np.zeros(al.size, dtype=int)
+        t = np.zeros(al.size)
+        jp = j
+    else:
+        mc = np.clip(ma, m[0], m[-1])
+        j = np.clip(np.searchsorted(m, mc, side="right") - 1, 0, m.size - 2)
+        t = (mc - m[j]) / (m[j + 1] - m[j])
+        jp = j + 1
+    extra = (slice(None),) + (None,) * (c.ndim - 3)
+    dx, t = dx[extra], t[extra]
+    flat = c.reshape((4, c.shape[1] * c.shape[2]) + c.shape[3:])
+    row = i * c.shape[2]
+
+    def cubic(col: NDArray) -> NDArray:
+        k = np.take(flat, row + col, axis=1)          # one gather of the 4 coefficients
+        return ((k[0] * dx + k[1]) * dx + k[2]) * dx + k[3]
+    out = (1.0 - t) * cubic(j) + t * cubic(jp)
+    return out.reshape(shape + c.shape[3:])
 
 
 @dataclass(frozen=True)
@@ -114,6 +122,20 @@ class C81Table:
 
     def cm(self, alpha: ArrayLike, mach: ArrayLike = 0.0) -> NDArray:
         return self.moment(alpha, mach)
+
+    def coefficients(self, alpha: ArrayLike, mach: ArrayLike = 0.0
+                     ) -> tuple[NDArray, NDArray, NDArray]:
+        """(C_l, C_d, C_m) in one evaluation when the three blocks share their alpha and Mach
+        rows (one index search for the three), else block by block."""
+        b = (self.lift, self.drag, self.moment)
+        if not all(k.alpha_deg == b[0].alpha_deg and k.mach == b[0].mach for k in b[1:]):
+            return self.cl(alpha, mach), self.cd(alpha, mach), self.cm(alpha, mach)
+        stacked = self.__dict__.get("_stacked")
+        if stacked is None:
+            stacked = np.stack([k._interp.c for k in b], axis=-1)  # (4, n_a - 1, n_m, 3)
+            object.__setattr__(self, "_stacked", stacked)
+        out = _evaluate(b[0]._interp.x, np.asarray(b[0].mach), stacked, alpha, mach)
+        return out[..., 0], out[..., 1], out[..., 2]
 
 
 # ----------------------------------------------------------------------------------------- read

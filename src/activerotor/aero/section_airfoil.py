@@ -147,7 +147,7 @@ def _coefficients(af: C81Table | Airfoil, alpha: NDArray, mach: NDArray
                   ) -> tuple[NDArray, NDArray, NDArray]:
     if isinstance(af, Airfoil):
         return af.full_range(alpha, mach)
-    return af.cl(alpha, mach), af.cd(alpha, mach), af.cm(alpha, mach)
+    return af.coefficients(alpha, mach)
 
 
 def lb_constants(spec: Any) -> LBConstants:
