@@ -182,9 +182,11 @@ def test_retreating_blade_stall(tmp_path):
     assert hi["naca0012"]["tip twist pp/2 deg"] > 2 * hi["linear"]["tip twist pp/2 deg"]
     assert hi["naca0012"]["4/rev index x1e4"] > 1.5 * hi["linear"]["4/rev index x1e4"]
     m = stall_maps(hi["naca0012"]["_response"])
-    retreating = (m.psi > np.pi)[:, None] & (m.x > 0.6)[None, :]
-    advancing = (m.psi < np.pi)[:, None] & (m.x > 0.6)[None, :] & (m.mach < 0.5)
-    assert m.static_stall[retreating].mean() > 0.3 and not m.static_stall[advancing].any()
+    deg = np.degrees(m.psi)[:, None]
+    retreating = (deg > 225) & (deg < 315) & (m.x > 0.6)[None, :]
+    advancing = (deg > 60) & (deg < 120) & (m.x > 0.6)[None, :]
+    assert m.static_stall[retreating].mean() > 0.8 and not m.static_stall[advancing].any()
+    assert m.dynamic_stall[retreating].mean() > 0.3 and not m.dynamic_stall[advancing].any()
     ds = trim(stall_case(0.10, 0.3, "naca0012+LB"))
     md = stall_maps(ds.response)
     assert np.isfinite(md.cl_dynamic[:, md.lb_station]).all()
