@@ -10,6 +10,8 @@ from typing import Protocol, runtime_checkable
 
 from numpy.typing import NDArray
 
+from activerotor.aero.airfoil import Airfoil
+from activerotor.aero.section_airfoil import TableAirfoil
 from activerotor._threads import single_threaded_blas
 from activerotor.aero.blade_element import RotorAero
 from activerotor.case import Case
@@ -83,7 +85,8 @@ class ResponseOptions:
 
 
 def build_model(case: Case, theta_75: float, options: ResponseOptions,
-                blade: BladeModel | None = None, airfoil=None) -> ForwardFlightModel:
+                blade: BladeModel | None = None,
+                airfoil: Airfoil | TableAirfoil | None = None) -> ForwardFlightModel:
     """Blade FE model (``blade``, or a new one from the case), its modes at collective
     ``theta_75`` (rad) and the aeroelastic model (``airfoil``: instead of the case's,
     response/aeroelastic.rotor_aero)."""

@@ -29,6 +29,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from activerotor.aero.airfoil import Airfoil
+from activerotor.aero.section_airfoil import TableAirfoil
 from activerotor._threads import single_threaded_blas
 from activerotor.case import Case
 from activerotor.errors import ConvergenceError, InputError
@@ -197,7 +199,7 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
          tol: float = 1e-7, max_iter: int = 25, mode_update_deg: float = 1.0,
          progress: Callable[[str], None] | None = None,
          start: "TrimResult | TrimStart | None" = None, guess: Controls | None = None,
-         airfoil=None) -> TrimResult:
+         airfoil: Airfoil | TableAirfoil | None = None) -> TrimResult:
     """Trim the elastic rotor of ``case`` in steady forward flight.
 
     ``mu`` (advance ratio in the shaft plane), ``inflow`` (a registered name,
@@ -214,12 +216,14 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
     (e.g. extrapolated from two neighbours), instead of ``start``'s or the rigid-blade trim's;
     with ``mode="none"`` the prescribed controls, instead of the case file's.
     ``airfoil``: a section airfoil instead of the case's (the dynamic-stall outer loop's, with
-    its frozen increments; no warm start is reused then).  With
-    ``analysis.dynamic_stall: leishman-beddoes`` (and no ``airfoil``) the trim is that outer
-    loop (trim/stall.py).
+    its frozen increments; no warm start is reused then, nor one that carries increments).
+    With ``analysis.dynamic_stall: leishman-beddoes`` (and no ``airfoil``) the trim is that
+    outer loop (trim/stall.py), started from ``guess`` or ``start``'s controls.
     """
     if airfoil is None and case.analysis.dynamic_stall != "none":
         from activerotor.trim.stall import trim_dynamic_stall
+        if guess is None and start is not None:
+            guess = start.controls
         return trim_dynamic_stall(case, mu=mu, inflow=inflow, mode=mode, options=options,
                                   tol=tol, max_iter=max_iter, mode_update_deg=mode_update_deg,
                                   progress=progress, guess=guess)
@@ -249,8 +253,10 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
     base = case_controls(case)
     blade = BladeModel.from_case(case, n_elements=opts.elements)   # shared with the modal model
     warm = start.warm_start if start is not None else None
-    if warm is not None and (airfoil is not None or not (warm.case == case and warm.mode == mode
-                                                         and warm.options == opts)):
+    carried = getattr(getattr(warm.ffm, "rotor", None), "airfoil", None) if warm else None
+    if warm is not None and (airfoil is not None or getattr(carried, "increments", None) is not None
+                             or not (warm.case == case and warm.mode == mode
+                                     and warm.options == opts)):
         warm = None
     if guess is not None:          # mode "none": the prescribed controls themselves
         x0 = guess
@@ -415,7 +421,7 @@ class _TrimState:
 
     def __init__(self, case: Case, opts: ResponseOptions, inflow_model: InflowModel, mu: float,
                  CW: float, timings: dict[str, float], blade: BladeModel | None = None,
-                 airfoil=None) -> None:
+                 airfoil: Airfoil | TableAirfoil | None = None) -> None:
         self.blade = blade
         self.airfoil = airfoil
         self.case, self.opts, self.inflow_model, self.mu = case, opts, inflow_model, mu
