@@ -175,9 +175,9 @@ def leishman_beddoes(alpha: ArrayLike, S: ArrayLike, mach: ArrayLike, c: LBConst
         raise InputError("leishman_beddoes S", "non-increasing or non-finite",
                          "strictly increasing S, finite alpha")
     ma = np.broadcast_to(np.asarray(mach, dtype=float), al.shape)
-    lo = 0.0 if impulsive else -1e-300
-    if not (np.all(np.isfinite(ma)) and ma.min() > lo and ma.max() < 1.0):
-        raise InputError("mach", float(ma.min() if ma.min() <= lo else ma.max()),
+    low_ok = bool(ma.min() > 0.0) if impulsive else bool(ma.min() >= 0.0)
+    if not (np.all(np.isfinite(ma)) and low_ok and ma.max() < 1.0):
+        raise InputError("mach", float(ma.max() if low_ok else ma.min()),
                          "0 < M < 1 (the impulsive terms scale with 1/M)" if impulsive
                          else "0 <= M < 1")
     qq = (2.0 * np.gradient(al, s) if q is None else np.asarray(q, dtype=float))
