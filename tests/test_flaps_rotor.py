@@ -143,8 +143,15 @@ def test_case_file_flap_inputs_switch_the_flaps_on():
     ffm = build_model(case, math.radians(7.0), opts)
     assert any("flaps" in m.consumes for m in ffm.section_models)
     ffm.check_inputs(op)                                   # accepted
-    off = parse_case(deep_update(example_dict("hingeless"),
-                                 {**inputs, "analysis": {"flaps_in_response": False}}))
+    # the case file is refused when read (issue 27: validate passed it, trim refused it) ...
+    with pytest.raises(InputError) as exc:
+        parse_case(deep_update(example_dict("hingeless"),
+                               {**inputs, "analysis": {"flaps_in_response": False}}))
+    assert "flight.controls_deg.flaps" in str(exc.value)
+    assert "analysis.flaps_in_response is false" in str(exc.value)
+    # ... and a case switched off through the API still by the response
+    off = case.model_copy(update={"analysis": case.analysis.model_copy(
+        update={"flaps_in_response": False})})
     assert not off.flaps_in_response
     with pytest.raises(InputError) as exc:
         build_model(off, math.radians(7.0), opts).check_inputs(op)

@@ -340,3 +340,114 @@ def test_workers_beyond_the_usable_cores_warned(capsys, tmp_path, monkeypatch, w
         assert err[0].startswith("activerotor: warning: --workers 2 is more than the 1 usable")
     _refused(capsys, ["sweep", HINGELESS, "--param", "flight.mu=0.1", "--workers", "257",
                       "--out", tmp_path / "p"], "--workers", "257")
+
+
+# ---- defect 7: validate makes the commands' checks, naming the user's field -------------------
+
+def _with(d: dict, path: str, value) -> dict:
+    """``d`` (a copy) with the dotted ``path`` set to ``value`` (digits index lists)."""
+    import copy
+    out = copy.deepcopy(d)
+    keys = [int(k) if k.isdigit() else k for k in path.split(".")]
+    cur = out
+    for k in keys[:-1]:
+        cur = cur[k]
+    cur[keys[-1]] = value
+    return out
+
+
+def _hingeless(*changes) -> dict:
+    d = example_dict("hingeless")
+    for path, value in changes:
+        d = _with(d, path, value)
+    return d
+
+
+def _atr_section(change) -> dict:
+    from activerotor.yaml_input import read_yaml
+    d = read_yaml(EXAMPLES / "atr.yaml")  # its 21.7e9 are numbers (YAML 1.2), not strings
+    change(d)
+    return d
+
+
+def _dup_point(d):
+    p = d["blade"]["section"]["points"]
+    p[2] = list(p[1])
+
+
+_VALIDATE_CASES = {
+    # flap motion the response does not take (the trim said so; validate passed it)
+    "flap-motion-off": (_hingeless(("flight.controls_deg", {"theta_75": 8.0, "flaps": [
+        {"index": 0, "mean": 2.0}]}), ("analysis.flaps_in_response", False)),
+        ["flight.controls_deg.flaps", "flaps_in_response"]),
+    # hinge 0.99 c aft of the elastic axis at the quarter chord: behind the trailing edge
+    # (the flap model then said 'flap hinge c: got 1.48')
+    "hinge-off-chord": (_hingeless(("flaps.0.hinge_offset", 0.99), ("flaps.0.chord_ratio", 0.99)),
+                        ["flaps.0.hinge_offset", "0.99", "d/c < 0.75"]),
+    # 360/9.5 is not an integer (refused after 21 s of trim as 'free_wake.dpsi_deg')
+    "dpsi-9.5": (_hingeless(("flight.inflow", "free-wake"), ("analysis.free_wake",
+                                                             {"dpsi_deg": 9.5})),
+                 ["analysis.free_wake.dpsi_deg", "9.5", "360/4"]),
+    # 360/15 = 24 steps: 12 harmonics are not fewer than half of them
+    "fw-harmonics": (_hingeless(("analysis.free_wake", {"dpsi_deg": 15.0,
+                                                        "coarse_dpsi_deg": 15.0,
+                                                        "inflow_harmonics": 12})),
+                     ["analysis.free_wake.inflow_harmonics", "12", "24 per rev"]),
+    # section walls/cells naming a point that does not exist (refused later as section.walls.71)
+    "wall-index": (_atr_section(lambda d: d["blade"]["section"]["walls"][0].update(
+        between=[0, 999])), ["blade.section.walls.0.between", "999", "0 ... 69"]),
+    "cell-index": (_atr_section(lambda d: d["blade"]["section"]["cells"][0].__setitem__(0, 999)),
+                   ["blade.section.cells.0", "999"]),
+    # a duplicated point: a wall of zero length (NaN in the section analysis, exit 0)
+    "dup-point": (_atr_section(_dup_point), ["blade.section.walls.", "two distinct points"]),
+    # defect 9: a flap in the root cut-out, a 0.1 m ply in a 13 mm section, G12 = 1 Pa
+    "flap-in-cutout": (_hingeless(("rotor.root_cutout", 0.3), ("flaps.0.start", 0.1),
+                                  ("flaps.0.end", 0.25)),
+                       ["flaps.0.start", "0.1", "rotor.root_cutout"]),
+    "thick-ply": (_atr_section(lambda d: d["blade"]["section"]["plies"]["web"][0].update(
+        thickness_m=0.1)), ["blade.section.plies.web", "half the section's depth"]),
+    "G12-1Pa": (_atr_section(lambda d: d["blade"]["section"]["materials"]["eglass"].update(
+        G12_Pa=1.0)), ["blade.section.materials.eglass.G12_Pa", ">= 1000000"]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(_VALIDATE_CASES))
+def test_validate_makes_the_commands_checks(capsys, tmp_path, name):
+    """Each was 'valid' before (and refused later by a command, under an internal name, or
+    not at all); now one line naming the user's field, exit 2, from validate and from trim's
+    case load alike."""
+    data, fragments = _VALIDATE_CASES[name]
+    case = tmp_path / f"{name}.yaml"
+    case.write_text(yaml.safe_dump(data, sort_keys=False))
+    line = _refused(capsys, ["validate", case], *fragments)
+    if name != "fw-harmonics":
+        assert _refused(capsys, ["modes", case, "--elements", "2"], *fragments) == line
+
+
+def test_section_geometry_checked_by_the_api_too():
+    """A zero-length wall built without the case schema is refused by the section analysis
+    (it gave NaN properties)."""
+    from activerotor.structure.active_section import analyze, section_from_spec
+    from activerotor.case import load_case
+    spec = load_case(EXAMPLES / "atr.yaml").blade.section
+    sec = section_from_spec(spec)
+    w = sec.walls[0]
+    pts = list(sec.points)
+    pts[w.b] = pts[w.a]
+    import dataclasses
+    from activerotor.errors import InputError
+    with pytest.raises(InputError, match="blade.section.walls.0.*two distinct points"):
+        analyze(dataclasses.replace(sec, points=tuple(pts)))
+
+
+def test_free_wake_grid_not_checked_for_other_inflows(capsys, tmp_path):
+    """A 5-bladed rotor with the default 10 deg wake step (36 steps, not a multiple of 5) is
+    valid while the case neither uses the free wake nor sets analysis.free_wake."""
+    case = tmp_path / "five.yaml"
+    d = _hingeless(("rotor.blades", 5), ("rotor.solidity", 5 * 0.08 / 3.141592653589793))
+    case.write_text(yaml.safe_dump(d, sort_keys=False))
+    code, out, err = _run(capsys, "validate", case)
+    assert code == 0 and "valid" in out, err
+    d["flight"]["inflow"] = "free-wake"
+    case.write_text(yaml.safe_dump(d, sort_keys=False))
+    _refused(capsys, ["validate", case], "analysis.free_wake.dpsi_deg", "360/5")

@@ -192,9 +192,10 @@ class SectionMaterialSpec(_Model):
     """Orthotropic ply material, SI; an active fibre composite has d11/d12 (m/V, free strain
     along/across the fibre per unit field) and its interdigitated-electrode spacing (m)."""
 
-    E1_Pa: float = Field(gt=0.0, le=1e13)
-    E2_Pa: float = Field(gt=0.0, le=1e13)
-    G12_Pa: float = Field(gt=0.0, le=1e13)
+    # a structural ply: 1 MPa (softer than any foam core) to 10 TPa
+    E1_Pa: float = Field(ge=1e6, le=1e13)
+    E2_Pa: float = Field(ge=1e6, le=1e13)
+    G12_Pa: float = Field(ge=1e6, le=1e13)
     nu12: float = Field(ge=-0.99, lt=0.99)
     density_kg_m3: float = Field(default=0.0, ge=0.0, le=1e5)
     d11_m_V: float = Field(default=0.0, ge=-1e-6, le=1e-6)
@@ -246,7 +247,34 @@ class ThinWalledSectionSpec(_Model):
         for i, w in enumerate(self.walls):
             if w.plies not in self.plies:
                 raise _allowed(f"walls.{i}.plies", w.plies, f"one of {sorted(self.plies)}")
+        self._check_geometry()
         return self
+
+    def _check_geometry(self) -> None:
+        """Point indices of walls and cells, walls of non-zero length, and walls thin beside
+        the section: a stack thicker than half the section's smaller extent would overlap the
+        opposite wall (the thin-walled theory of structure/active_section.py needs t << depth)."""
+        n = len(self.points)
+        for name, loops in (("walls", [w.between for w in self.walls]), ("cells", self.cells)):
+            for i, loop in enumerate(loops):
+                bad = [k for k in loop if not 0 <= k < n]
+                if bad:
+                    where = f"walls.{i}.between" if name == "walls" else f"cells.{i}"
+                    raise _allowed(where, bad[0], f"a point index 0 ... {n - 1} (section.points)")
+        for i, w in enumerate(self.walls):
+            a, b = (self.points[k] for k in w.between)
+            if math.hypot(b[0] - a[0], b[1] - a[1]) <= 0.0:
+                raise _allowed(f"walls.{i}.between", w.between,
+                               f"two distinct points (points {w.between[0]} and "
+                               f"{w.between[1]} are both at {list(a)})")
+        ys, zs = [p[0] for p in self.points], [p[1] for p in self.points]
+        depth = min(max(ys) - min(ys), max(zs) - min(zs))
+        for i, w in enumerate(self.walls):
+            t = sum(ply.thickness_m for ply in self.plies[w.plies])
+            if t > 0.5 * depth:
+                raise _allowed(f"plies.{w.plies}", f"{t:g} m thick",
+                               f"a stack at most half the section's depth ({depth:g} m from "
+                               f"the points): a thin wall (walls.{i} uses it)")
 
 
 class ActiveTwistSpec(_Model):
@@ -562,10 +590,15 @@ class Case(_Model):
             if r[0] > root + 1e-9 or r[-1] < 1.0 - 1e-9:
                 raise _allowed("blade.table.r", [r[0], r[-1]],
                                           f"stations covering the blade span [{root}, 1]")
+        aero_root = self.rotor.aero_root
         for i, f in enumerate(self.flaps):
             if f.start < root - 1e-12:
                 raise _allowed(f"flaps.{i}.start", f.start,
                                           f"a station >= the blade root at {root}")
+            if f.start < aero_root - 1e-12:
+                raise _allowed(f"flaps.{i}.start", f.start,
+                               f"a station >= rotor.root_cutout ({aero_root}): no airloads "
+                               "inboard of it, so a flap there does nothing")
         order = sorted(range(len(self.flaps)), key=lambda i: self.flaps[i].start)
         for i, j in zip(order, order[1:]):
             a, b = self.flaps[i], self.flaps[j]
@@ -584,6 +617,9 @@ class Case(_Model):
                 raise _allowed(f"flight.controls_deg.flaps.{k}.index", fm.index,
                                "each flap once")
             seen.add(fm.index)
+        if c is not None and c.flaps and self.analysis.flaps_in_response is False:
+            raise _allowed("flight.controls_deg.flaps", len(c.flaps),
+                           "no flap inputs while analysis.flaps_in_response is false")
         self._check_active_twist()
         self._check_loading()
         if self.flight.trim == "none" and self.flight.controls_deg is None:
@@ -721,6 +757,8 @@ def parse_case(data: Any, source: str = "case") -> Case:
         raise _translate(exc, data) from None
     _check_section_plausibility(case)
     _check_section_definiteness(case)
+    _check_flap_hinges(case)
+    _check_free_wake_grid(case)
     return case
 
 
@@ -946,3 +984,43 @@ def _check_section_definiteness(case: Case) -> None:
         if s.km1_sq[i] + s.km2_sq[i] <= 0:
             raise InputError("blade.km1_sq/km2_sq", 0.0, "km1_sq + km2_sq > 0 (torsional "
                              "inertia)")
+
+
+def _check_flap_hinges(case: Case) -> None:
+    """Each flap's hinge on the chord at every station of its span: with the elastic axis at
+    a = -1/2 - 2 e_d/c semichords aft of mid-chord, the hinge c_h = a + 2 d/c must lie in
+    (-1, 1) (Theodorsen's flap geometry, response/flaps.py; thesis Eqs. 3.24, 3.31)."""
+    s = case.sections()
+    cbar = case.rotor.chord_over_R
+    for i, f in enumerate(case.flaps):
+        x = np.concatenate([[f.start, f.end], s.r[(s.r > f.start) & (s.r < f.end)]])
+        a_ea = -0.5 - 2.0 * np.asarray(s.at(x)["ed"]) / cbar
+        c_h = a_ea + 2.0 * f.hinge_offset
+        k = int(np.argmax(np.abs(c_h)))
+        if not abs(c_h[k]) < 1.0:
+            raise InputError(f"flaps.{i}.hinge_offset", f.hinge_offset,
+                             f"a hinge on the chord: d/c < {(1.0 - a_ea[k]) / 2.0:.4g} (the "
+                             f"distance from the elastic axis to the trailing edge at "
+                             f"r/R = {x[k]:.4g}); this puts it at {c_h[k]:.3g} semichords aft "
+                             "of mid-chord")
+
+
+def _check_free_wake_grid(case: Case) -> None:
+    """The free wake's azimuth steps divide the blade spacing 360/N_b and its blade inflow has
+    fewer harmonics than half the steps per rev (inflow/free_wake.py blade_grid and
+    harmonics_of); checked when the case uses the free wake or sets analysis.free_wake."""
+    if case.flight.inflow != "free-wake" and "free_wake" not in case.analysis.model_fields_set:
+        return
+    fw, nb = case.analysis.free_wake, case.rotor.blades
+    steps = {"dpsi_deg": fw.dpsi_deg}
+    if fw.coarse_dpsi_deg > fw.dpsi_deg:
+        steps["coarse_dpsi_deg"] = fw.coarse_dpsi_deg
+    for name, step in steps.items():
+        n = round(360.0 / step)
+        if abs(n * step - 360.0) > 1e-9 * 360.0 or n % nb:
+            raise InputError(f"analysis.free_wake.{name}", step,
+                             f"a step dividing 360/{nb} deg (the blade spacing)")
+        if 2 * fw.inflow_harmonics >= n:
+            raise InputError("analysis.free_wake.inflow_harmonics", fw.inflow_harmonics,
+                             f"fewer than half the wake azimuth steps ({n} per rev at "
+                             f"{name} {step:g})")

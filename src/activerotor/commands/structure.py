@@ -53,6 +53,9 @@ def _validate(args: argparse.Namespace) -> int:
         print(f"{args.case}: valid (RAS case, kind {ras.kind})")
         return 0
     case = parse_case(data, source=str(args.case))
+    if case.blade.section is not None:  # the checks of the section analysis (response/twist)
+        from activerotor.structure.active_section import analyze, section_from_spec
+        analyze(section_from_spec(case.blade.section))
     for warning in case_warnings(case):
         print(f"activerotor: {warning}", file=sys.stderr)
     print(f"{args.case}: valid (schema_version {case.schema_version}, {case.rotor.hub.type} "

@@ -130,7 +130,7 @@ def _interp_x(pos: NDArray, x: NDArray, xq: NDArray) -> NDArray:
 
 
 def blade_grid(airloads: Airloads, dpsi: float, release_radius: float = 1.0,
-               field_name: str = "free_wake.dpsi_deg") -> BladeGrid:
+               field_name: str = "analysis.free_wake.dpsi_deg") -> BladeGrid:
     """Blade 1 from an :class:`Airloads` snapshot (rotating preconed blade frame) on the wake
     grid: positions turned through the precone and the azimuth into the hub frame, the bound
     circulation resampled periodically in psi."""
@@ -741,7 +741,7 @@ def harmonics_of(values: NDArray, psi: NDArray, n_harm: int) -> NDArray:
     """Fourier coefficients (2K + 1, ...) of samples on the uniform periodic grid psi (axis 0)."""
     n = psi.size
     if 2 * n_harm >= n:
-        raise InputError("free_wake.inflow_harmonics", n_harm,
+        raise InputError("analysis.free_wake.inflow_harmonics", n_harm,
                          f"fewer than half the wake azimuth steps ({n} per rev)")
     rows = fourier_rows(psi, n_harm)
     w = np.full(2 * n_harm + 1, 2.0 / n)
@@ -883,7 +883,8 @@ class FreeWakeInflow(InflowModel):
         stage = s.model_copy(update={"dpsi_deg": self.dpsi_deg, "tolerance": tol,
                                      "core_growth_a1": self.core_growth_a1})
         blade = blade_grid(airloads, math.radians(self.dpsi_deg), s.release_radius,
-                           "free_wake.coarse_dpsi_deg" if coarse else "free_wake.dpsi_deg")
+                           "analysis.free_wake.coarse_dpsi_deg" if coarse
+                           else "analysis.free_wake.dpsi_deg")
         sol = solve_wake(blade, condition, stage, self.kinematic_viscosity, self._start)
         self._start = sol.lines
         lam, res, rms = self._accelerate(sol.lambda_i)

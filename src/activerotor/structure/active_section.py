@@ -170,40 +170,44 @@ def _reduced(A: NDArray, Na: NDArray) -> tuple[float, float, float, float, float
 def _check(sec: ThinWalledSection) -> tuple[NDArray, dict, NDArray]:
     P = np.asarray(sec.points, float)
     if P.ndim != 2 or P.shape[1] != 2 or len(P) < 3:
-        raise InputError("section.points", len(sec.points), "at least 3 points (y, z) in m")
+        raise InputError("blade.section.points", len(sec.points), "at least 3 points (y, z) in m")
     edges: dict[tuple[int, int], int] = {}
     for k, w in enumerate(sec.walls):
         if not (0 <= w.a < len(P) and 0 <= w.b < len(P)) or w.a == w.b:
-            raise InputError(f"section.walls.{k}", [w.a, w.b], f"two different point indices "
-                             f"0 ... {len(P) - 1}")
+            raise InputError(f"blade.section.walls.{k}", [w.a, w.b],
+                             f"two different point indices 0 ... {len(P) - 1}")
+        if not np.hypot(*(P[w.b] - P[w.a])) > 0.0:
+            raise InputError(f"blade.section.walls.{k}", [w.a, w.b], "two distinct points (a "
+                             "wall of non-zero length)")
         key = (min(w.a, w.b), max(w.a, w.b))
         if key in edges:
-            raise InputError(f"section.walls.{k}", [w.a, w.b], "each wall once")
+            raise InputError(f"blade.section.walls.{k}", [w.a, w.b], "each wall once")
         if not w.plies or any(p.thickness <= 0 for p in w.plies):
-            raise InputError(f"section.walls.{k}.plies", len(w.plies), "at least one ply, "
+            raise InputError(f"blade.section.walls.{k}.plies", len(w.plies), "at least one ply, "
                              "every thickness > 0")
         edges[key] = k
     areas = []
     used: set[int] = set()
     for c, loop in enumerate(sec.cells):
         if len(loop) < 3:
-            raise InputError(f"section.cells.{c}", list(loop), "a loop of >= 3 point indices")
+            raise InputError(f"blade.section.cells.{c}", list(loop),
+                             "a loop of >= 3 point indices")
         for a, b in zip(loop, loop[1:] + loop[:1]):
             key = (min(a, b), max(a, b))
             if key not in edges:
-                raise InputError(f"section.cells.{c}", [a, b], "an edge with a wall "
-                                 "(section.walls)")
+                raise InputError(f"blade.section.cells.{c}", [a, b], "an edge with a wall "
+                                 "(blade.section.walls)")
             used.add(edges[key])
         yz = P[list(loop)]
         area = 0.5 * float(np.sum(yz[:, 0] * np.roll(yz[:, 1], -1)
                                   - np.roll(yz[:, 0], -1) * yz[:, 1]))
         if area <= 0.0:
-            raise InputError(f"section.cells.{c}", list(loop), "a counter-clockwise loop "
+            raise InputError(f"blade.section.cells.{c}", list(loop), "a counter-clockwise loop "
                              "(y toward the leading edge to the right, z up): positive area")
         areas.append(area)
     if len(used) != len(sec.walls):
         extra = sorted(set(range(len(sec.walls))) - used)
-        raise InputError(f"section.walls.{extra[0]}", [sec.walls[extra[0]].a,
+        raise InputError(f"blade.section.walls.{extra[0]}", [sec.walls[extra[0]].a,
                                                         sec.walls[extra[0]].b],
                          "a wall on the boundary of a cell (open branches are not modelled)")
     return P, edges, np.array(areas)
@@ -237,7 +241,7 @@ def analyze(sec: ThinWalledSection) -> SectionProperties:
         for p in w.plies:
             m = p.material
             if m.nu12 ** 2 * m.E2 / m.E1 >= 1.0:
-                raise InputError(f"section.walls.{k}.plies.material.nu12", m.nu12,
+                raise InputError(f"blade.section.walls.{k}.plies.material.nu12", m.nu12,
                                  "a Poisson ratio with nu12^2 E2/E1 < 1 (positive-definite "
                                  "ply stiffness)")
         A, Na, rho_t = laminate_membrane(w.plies)
