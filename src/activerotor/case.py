@@ -24,7 +24,7 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_seria
 
 from activerotor import limits
 from activerotor.errors import InputError
-from activerotor.inflow.free_wake_options import FreeWakeSettings
+from activerotor.inflow.free_wake_options import FreeWakeSettings, check_free_wake_size
 from activerotor.units import section_si_scale
 from activerotor.yaml_input import read_yaml
 
@@ -799,7 +799,25 @@ def lock_number_mismatch(case: Case) -> str | None:
 def case_warnings(case: Case) -> list[str]:
     """The consistency warnings of a valid case (solidity and chord, Lock number and m0), less
     those the case acknowledges (``acknowledged``) with the value the inputs still give."""
-    return [w for w in (solidity_mismatch(case), lock_number_mismatch(case)) if w]
+    return [w for w in (solidity_mismatch(case), lock_number_mismatch(case),
+                        inflow_work_warning(case)) if w]
+
+
+def inflow_work_warning(case: Case) -> str | None:
+    """A one-line warning when the case's inflow model is a long run (a user may mean it):
+    Peters-He past ``limits.PETERS_HE_STATES_WARN`` states, the free wake past
+    ``limits.FREE_WAKE_PAIRS_WARN`` kernel pairs per wake iteration (docs/studies.md)."""
+    if case.flight.inflow == "peters-he":
+        ph = case.analysis.peters_he
+        states = (2 * ph.harmonics + 1) * ph.radial
+        if states > limits.PETERS_HE_STATES_WARN:
+            return (f"warning: analysis.peters_he: {ph.harmonics} harmonics x {ph.radial} "
+                    f"radial functions are {states} inflow states (more than "
+                    f"{limits.PETERS_HE_STATES_WARN}; docs/studies.md, 'Work limits'): a long "
+                    "run")
+    if case.flight.inflow == "free-wake":
+        return check_free_wake_size(case.analysis.free_wake, case.rotor.blades)
+    return None
 
 
 def load_case(path: str | Path) -> Case:
@@ -1012,6 +1030,7 @@ def _check_free_wake_grid(case: Case) -> None:
     if case.flight.inflow != "free-wake" and "free_wake" not in case.analysis.model_fields_set:
         return
     fw, nb = case.analysis.free_wake, case.rotor.blades
+    check_free_wake_size(fw, nb)  # its memory, before any work (the warning: case_warnings)
     steps = {"dpsi_deg": fw.dpsi_deg}
     if fw.coarse_dpsi_deg > fw.dpsi_deg:
         steps["coarse_dpsi_deg"] = fw.coarse_dpsi_deg

@@ -52,3 +52,11 @@ def check_advance_ratio(mu: object, field: str = "mu") -> float:
     if not (math.isfinite(value) and 0.0 <= value <= MU_MAX):
         raise InputError(field, mu, f"an advance ratio between 0 and {MU_MAX:g}")
     return value
+
+#: work limits (docs/studies.md, "Work limits"): the free wake's estimated memory (its node
+#: and segment arrays), bytes, past which a case is refused, and its vortex-kernel work per
+#: wake-geometry iteration (point-segment pairs) past which a warning is printed
+FREE_WAKE_BYTES_MAX = 2 * 2**30
+FREE_WAKE_PAIRS_WARN = 1e10
+#: Peters-He inflow states (2 harmonics + 1) radial past which a warning is printed
+PETERS_HE_STATES_WARN = 100

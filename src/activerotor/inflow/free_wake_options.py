@@ -15,7 +15,11 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 from pydantic_core import PydanticCustomError
 
-__all__ = ["FreeWakeSettings", "LAMB_OSEEN_ALPHA", "case_inflow_options"]
+from activerotor import limits
+from activerotor.errors import InputError
+
+__all__ = ["FreeWakeSettings", "LAMB_OSEEN_ALPHA", "case_inflow_options", "free_wake_size",
+           "check_free_wake_size"]
 
 LAMB_OSEEN_ALPHA = 1.25643
 """alpha_L of the Lamb--Oseen / Squire core growth r_c^2 = r_0^2 + 4 alpha_L delta nu t."""
@@ -119,6 +123,45 @@ class FreeWakeSettings(BaseModel):
         return self
 
 
+def free_wake_size(s: FreeWakeSettings, blades: int) -> tuple[float, float]:
+    """(point-segment pairs of the vortex kernel per wake-geometry iteration, bytes of the
+    largest arrays), estimated before any work from N = 360/dpsi azimuth steps, M = turns N
+    wake ages, the free_turns N free ages J, F free lines, L + 1 inflow-lattice lines and the
+    K = F + 1 lines of the node-velocity lattice (inflow/free_wake.py, wake_velocities): at
+    each of the N / N_b time levels the N_b F (J + 1) free nodes see all N_b blades' lattices
+    of K M trailed and (K - 1)(M + 1) shed segments each; the node arrays (N, L + 1, M + 1, 3)
+    are held about three times, a segment takes about 20 floats."""
+    n = max(1, round(360.0 / s.dpsi_deg))
+    m = max(1, round(s.turns * n))
+    j = min(m, round(s.free_turns * n))
+    k = s.free_lines + 1
+    per_blade = k * m + (k - 1) * (m + 1)
+    pairs = float(n) * s.free_lines * (j + 1) * blades * per_blade
+    geometry = 3.0 * n * (s.wake_lines + 1) * (m + 1) * 3 * 8
+    segments = float(n) * per_blade * 20 * 8
+    return pairs, max(geometry, segments)
+
+
+def check_free_wake_size(s: FreeWakeSettings, blades: int) -> str | None:
+    """InputError (naming analysis.free_wake.turns) past ``limits.FREE_WAKE_BYTES_MAX`` of
+    estimated memory; a one-line warning past ``limits.FREE_WAKE_PAIRS_WARN`` kernel pairs per
+    wake iteration (a user may mean it), else None."""
+    pairs, nbytes = free_wake_size(s, blades)
+    how = (f"{s.turns:g} turns ({s.free_turns:g} free) at dpsi_deg {s.dpsi_deg:g}, "
+           f"{s.wake_lines} wake lines, {blades} blades")
+    if nbytes > limits.FREE_WAKE_BYTES_MAX:
+        raise InputError("analysis.free_wake.turns", s.turns,
+                         f"a wake within {limits.FREE_WAKE_BYTES_MAX / 2**30:g} GiB of memory: "
+                         f"{how} need about {nbytes / 2**30:.3g} GiB (fewer turns or a larger "
+                         "dpsi_deg)")
+    if pairs > limits.FREE_WAKE_PAIRS_WARN:
+        default = free_wake_size(FreeWakeSettings(), blades)[0]
+        return (f"warning: analysis.free_wake: {how} are about {pairs:.2g} vortex-kernel "
+                f"evaluations per wake iteration ({pairs / default:.3g} times the default "
+                f"wake's; docs/studies.md, 'Work limits'): a long run")
+    return None
+
+
 def case_inflow_options(case: Any, inflow: str) -> dict[str, Any]:
     """Keyword options of the inflow factory for ``inflow`` taken from the case file
     (``analysis.free_wake`` and the air viscosity for the free wake, ``analysis.peters_he`` for
@@ -129,6 +172,7 @@ def case_inflow_options(case: Any, inflow: str) -> dict[str, Any]:
     if str(inflow).lower() != "free-wake":
         return {}
     r = case.rotor
+    check_free_wake_size(case.analysis.free_wake, r.blades)  # before any work
     nu_air = 1.46e-5       # kinematic viscosity of air at 15 C, m^2/s (ISA sea level)
     return {"settings": case.analysis.free_wake,
             "kinematic_viscosity": nu_air / (r.omega_rad_s * r.radius_m ** 2)}

@@ -222,6 +222,24 @@ if HAVE_NUMBA:
     _grouped_compiled = _njit(cache=True, parallel=True)(_grouped_loops)
 
 _GROUP_BLOCK = 256  # points per parallel task of the grouped kernel
+#: point-segment pairs of one compiled call at most: the interpreter runs its signal handlers
+#: (Ctrl-C, SIGTERM) only between calls, so a wake of 1e12 pairs is still interrupted within
+#: a fraction of a second (2^24 pairs: ~0.02 s at 1e9 pairs/s, ~0.3 s on a loaded core)
+_CALL_PAIRS = 2 ** 24
+
+
+def _call_chunks(work: NDArray) -> list[tuple[int, int]]:
+    """Consecutive ranges of tasks, each of at most ``_CALL_PAIRS`` pairs of work (a task of
+    more is a range of its own)."""
+    out, lo, acc = [], 0, 0
+    for t, w in enumerate(work.tolist()):
+        if acc and acc + w > _CALL_PAIRS:
+            out.append((lo, t))
+            lo, acc = t, 0
+        acc += w
+    if lo < len(work):
+        out.append((lo, len(work)))
+    return out
 
 
 def segment_velocity_numba(points: ArrayLike, starts: ArrayLike, ends: ArrayLike, gamma: ArrayLike,
@@ -235,9 +253,13 @@ def segment_velocity_numba(points: ArrayLike, starts: ArrayLike, ends: ArrayLike
     p = pts.shape[0]
     ox, oy, oz = np.zeros(p), np.zeros(p), np.zeros(p)
     if p and a.shape[0]:
-        _loops_compiled(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
-                        np.ascontiguousarray(pts[:, 2]), *_segment_terms(a, b, g, rc4),
-                        ox, oy, oz)
+        terms = _segment_terms(a, b, g, rc4)
+        step = max(_BLOCK, _CALL_PAIRS // a.shape[0] // _BLOCK * _BLOCK)
+        for lo in range(0, p, step):  # bounded calls: a signal is handled between them
+            hi = min(lo + step, p)
+            o = (ox[lo:hi], oy[lo:hi], oz[lo:hi])
+            _loops_compiled(*(np.ascontiguousarray(pts[lo:hi, k]) for k in range(3)), *terms,
+                            *o)
     return np.stack([ox, oy, oz], axis=1)
 
 
@@ -279,9 +301,12 @@ def grouped_segment_velocity(points: ArrayLike, point_offsets: ArrayLike, starts
     p = pts.shape[0]
     ox, oy, oz = np.zeros(p), np.zeros(p), np.zeros(p)
     if lo:
-        _grouped_compiled(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
-                          np.ascontiguousarray(pts[:, 2]), *_segment_terms(a, b, g, rc4),
-                          ox, oy, oz, *(np.array(v, dtype=np.int64) for v in (lo, hi, s0, s1)))
+        px, py, pz = (np.ascontiguousarray(pts[:, k]) for k in range(3))
+        terms = _segment_terms(a, b, g, rc4)
+        tasks = [np.array(v, dtype=np.int64) for v in (lo, hi, s0, s1)]
+        work = (tasks[1] - tasks[0]) * (tasks[3] - tasks[2])
+        for t0, t1 in _call_chunks(work):  # bounded calls: a signal is handled between them
+            _grouped_compiled(px, py, pz, *terms, ox, oy, oz, *(v[t0:t1] for v in tasks))
     return np.stack([ox, oy, oz], axis=1)
 
 
