@@ -3,7 +3,10 @@
 Each mutation of a shipped rotor or RAS case goes through ``activerotor validate`` in-process.
 A refused mutation must exit 2 with exactly one stderr line of the form ``FIELD: got VALUE;
 allowed: ...`` and no traceback; an accepted one must exit 0, and for a sample of the accepted rotor
-mutations ``modes --json`` must give finite frequencies (or a one-line exit 2).
+mutations ``modes --json`` must give finite frequencies (or a one-line exit 2).  The ATR case's
+accepted mutations must give finite section properties (before issue 27 validate passed
+sections that the section analysis refused); a hingeless case with flap inputs and the free
+wake's and Peters-He's settings is mutated too.
 """
 
 from __future__ import annotations
@@ -128,6 +131,7 @@ def _run(capsys, argv):
 def test_seeded_mutation_fuzz(tmp_path, capsys):
     rng = random.Random(SEED)
     bases = {n: yaml.safe_load((EXAMPLES / f"{n}.yaml").read_text()) for n in ROTOR + RAS}
+    bases.update(_newer_bases())
     counts = {"mutations": 0, "refused": 0, "accepted": 0, "modes_run": 0}
     fields: set[str] = set()
     for k in range(N_MUTATIONS):
@@ -150,6 +154,8 @@ def test_seeded_mutation_fuzz(tmp_path, capsys):
             continue
         assert code == 0 and lines == [] and "valid" in out, (name, desc, code, err)
         counts["accepted"] += 1
+        if name == "atr":  # valid means the section analysis gives finite properties
+            _assert_finite_section(path, desc)
         if name in ROTOR and counts["modes_run"] < 12:
             counts["modes_run"] += 1
             code, out, err = _run(capsys, ["modes", str(path), "--json", "--elements", "4"])
@@ -164,6 +170,34 @@ def test_seeded_mutation_fuzz(tmp_path, capsys):
     assert counts["mutations"] >= 300
     assert counts["refused"] >= 200 and counts["accepted"] >= 20
     assert len(fields) >= 40  # the errors name many different fields
+
+
+def _newer_bases() -> dict[str, dict]:
+    """The ATR case (thin-walled active section, active twist; read as YAML 1.2, its 21.7e9 are
+    numbers) and the hingeless case with flap inputs, the free wake's and Peters-He's settings:
+    the fields of the newer commands' cases (issue 27)."""
+    from activerotor.yaml_input import read_yaml
+    hl = read_yaml(EXAMPLES / "hingeless.yaml")
+    hl["flight"].update(inflow="free-wake", controls_deg={
+        "theta_75": 8.0, "flaps": [{"index": 0, "mean": 1.0, "harmonics": {4: {"cos": 1.0}}}]})
+    hl["analysis"].update(flaps_in_response=True, free_wake={"dpsi_deg": 10.0, "turns": 2.0,
+                                                             "inflow_harmonics": 12},
+                          peters_he={"harmonics": 2, "radial": 2})
+    return {"atr": read_yaml(EXAMPLES / "atr.yaml"), "hingeless-newer": hl}
+
+
+def _assert_finite_section(path, desc: str) -> None:
+    import numpy as np
+
+    from activerotor.case import load_case
+    from activerotor.structure.active_section import analyze, section_from_spec
+    spec = load_case(path).blade.section
+    if spec is None:
+        return
+    props = analyze(section_from_spec(spec))
+    for name, value in vars(props).items():
+        arr = np.asarray(value, dtype=float)
+        assert np.all(np.isfinite(arr)), (desc, name)
 
 
 # ---- run directories: tampered manifests and foreign files (report, sweep resume) ----------
