@@ -451,3 +451,21 @@ def test_free_wake_grid_not_checked_for_other_inflows(capsys, tmp_path):
     d["flight"]["inflow"] = "free-wake"
     case.write_text(yaml.safe_dump(d, sort_keys=False))
     _refused(capsys, ["validate", case], "analysis.free_wake.dpsi_deg", "360/5")
+
+
+@pytest.mark.parametrize("name", sorted(str(p.relative_to(EXAMPLES)) for p in
+                                         [*EXAMPLES.glob("*.yaml"), *EXAMPLES.glob("ras/*.yaml")]))
+def test_validate_accepts_every_shipped_case(capsys, name):
+    """validate takes every case a command takes: the ground-resonance case of `stability`
+    (examples/hammond1974.yaml) was refused with 'source: ... not a known key'."""
+    code, out, err = _run(capsys, "validate", EXAMPLES / name)
+    assert code == 0 and ": valid (" in out and err == "", err
+
+
+def test_validate_checks_a_ground_resonance_case(capsys, tmp_path):
+    """... and makes its checks, naming the field."""
+    d = yaml.safe_load((EXAMPLES / "hammond1974.yaml").read_text())
+    d["ground_resonance"]["blade"]["mass_kg"] = -1.0
+    case = tmp_path / "ground.yaml"
+    case.write_text(yaml.safe_dump(d, sort_keys=False))
+    _refused(capsys, ["validate", case], "mass_kg", "-1")

@@ -45,6 +45,11 @@ def _validate(args: argparse.Namespace) -> int:
     from activerotor.case import case_warnings, parse_case
     from activerotor.yaml_input import read_yaml
     data = read_yaml(args.case, "case")
+    from activerotor.stability.ground import is_ground_resonance_case, parse_ground_case
+    if is_ground_resonance_case(data):  # the case of `stability` (it was refused here)
+        model = parse_ground_case(data, str(args.case))
+        print(f"{args.case}: valid (ground-resonance case, {model.blades} blades)")
+        return 0
     if isinstance(data, dict) and "kind" in data and "schema_version" not in data:
         from activerotor.actuators.piezo.cases import ActuatorCase, build_actuator, case_from_dict
         ras = case_from_dict(data, where=Path(args.case).name)
