@@ -388,6 +388,11 @@ _VALIDATE_CASES = {
     "dpsi-9.5": (_hingeless(("flight.inflow", "free-wake"), ("analysis.free_wake",
                                                              {"dpsi_deg": 9.5})),
                  ["analysis.free_wake.dpsi_deg", "9.5", "360/4"]),
+    # the coarse start's step too (used while it is larger than dpsi_deg)
+    "coarse-dpsi": (_hingeless(("flight.inflow", "free-wake"), ("analysis.free_wake",
+                                                                {"dpsi_deg": 5.0,
+                                                                 "coarse_dpsi_deg": 9.5})),
+                    ["analysis.free_wake.coarse_dpsi_deg", "9.5"]),
     # 360/15 = 24 steps: 12 harmonics are not fewer than half of them
     "fw-harmonics": (_hingeless(("analysis.free_wake", {"dpsi_deg": 15.0,
                                                         "coarse_dpsi_deg": 15.0,
@@ -469,3 +474,18 @@ def test_validate_checks_a_ground_resonance_case(capsys, tmp_path):
     case = tmp_path / "ground.yaml"
     case.write_text(yaml.safe_dump(d, sort_keys=False))
     _refused(capsys, ["validate", case], "mass_kg", "-1")
+
+
+@pytest.mark.parametrize("ed, accepted", [(0.008, True), (-0.008, False)])
+def test_flap_hinge_limit_follows_the_elastic_axis(capsys, tmp_path, ed, accepted):
+    """d/c = 0.8 from the elastic axis: with the axis 0.1 c ahead of the quarter chord
+    (e_d = +0.1 c) the trailing edge is 0.85 c aft of it and the hinge on the chord; 0.1 c
+    behind, the limit is 0.65 c (the response's own geometry, a = -1/2 - 2 e_d/c)."""
+    d = _hingeless(("blade.uniform.ed", ed), ("flaps.0.hinge_offset", 0.8))
+    case = tmp_path / "ed.yaml"
+    case.write_text(yaml.safe_dump(d, sort_keys=False))
+    if accepted:
+        code, out, err = _run(capsys, "validate", case)
+        assert code == 0 and "valid" in out, err
+    else:
+        _refused(capsys, ["validate", case], "flaps.0.hinge_offset", "d/c < 0.65")
