@@ -103,8 +103,9 @@ def _problem(p: int, s: int):
 
 
 def test_kernel_calls_are_bounded_and_bit_identical(monkeypatch):
-    """With the per-call bound made small, the kernels make many calls, none over the bound
-    (with tasks of at most the bound), and give bit-identical velocities."""
+    """With the per-call bound made small, the kernels make many calls, none over the bound,
+    each with a task for every thread (2 here) but the last, and give bit-identical
+    velocities (a point's sum does not depend on its task or call)."""
     from activerotor.inflow import vortex
     if not vortex.HAVE_NUMBA:
         pytest.skip("numba kernel only")
@@ -112,27 +113,39 @@ def test_kernel_calls_are_bounded_and_bit_identical(monkeypatch):
     po, so = [0, 600, 1500], [0, 300, 700]
     whole = vortex.grouped_segment_velocity(pts, po, a, b, g, c, so)
     plain = vortex.segment_velocity_numba(pts, a, b, g, c)
-    calls = []
+    calls, tasks = [], []
     grouped, loops = vortex._grouped_compiled, vortex._loops_compiled
 
     def grouped_spy(*args):
         lo, hi, s0, s1 = args[-4:]
         calls.append(int(np.sum((hi - lo) * (s1 - s0))))
+        tasks.append(len(lo))
         return grouped(*args)
 
     def loops_spy(*args):
         calls.append(args[0].shape[0] * args[3].shape[0])
         return loops(*args)
 
-    monkeypatch.setattr(vortex, "_CALL_PAIRS", 256 * 700)
+    bound = 256 * 700
+    monkeypatch.setattr(vortex, "_CALL_PAIRS", bound)
+    monkeypatch.setattr(vortex, "_threads", lambda: 2)
     monkeypatch.setattr(vortex, "_grouped_compiled", grouped_spy)
     monkeypatch.setattr(vortex, "_loops_compiled", loops_spy)
     chunked = vortex.grouped_segment_velocity(pts, po, a, b, g, c, so)
-    assert len(calls) > 2 and max(calls) <= 256 * 700 and sum(calls) == 600 * 300 + 900 * 400
+    assert len(calls) > 2 and max(calls) <= bound and sum(calls) == 600 * 300 + 900 * 400
+    assert min(tasks[:-1]) >= 2
     assert np.array_equal(chunked, whole)
+    # a bound below one task per thread: calls of one task per thread, tasks made smaller
+    calls.clear()
+    tasks.clear()
+    monkeypatch.setattr(vortex, "_CALL_PAIRS", 64 * 700)
+    assert np.array_equal(vortex.grouped_segment_velocity(pts, po, a, b, g, c, so), whole)
+    assert min(tasks[:-1]) >= 2 and max(calls) <= 64 * 700
+    monkeypatch.setattr(vortex, "_CALL_PAIRS", bound)
+    monkeypatch.setattr(vortex, "_threads", lambda: 1)
     calls.clear()
     assert np.array_equal(vortex.segment_velocity_numba(pts, a, b, g, c), plain)
-    assert len(calls) == 6 and max(calls) <= 256 * 700
+    assert len(calls) == 6 and max(calls) <= bound
 
 
 _INTERRUPTED = """

@@ -53,6 +53,7 @@ def check_advance_ratio(mu: object, field: str = "mu") -> float:
         raise InputError(field, mu, f"an advance ratio between 0 and {MU_MAX:g}")
     return value
 
+
 #: work limits (docs/studies.md, "Work limits"): the free wake's estimated memory (its node
 #: and segment arrays), bytes, past which a case is refused, and its vortex-kernel work per
 #: wake-geometry iteration (point-segment pairs) past which a warning is printed

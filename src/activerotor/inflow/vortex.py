@@ -228,12 +228,17 @@ _GROUP_BLOCK = 256  # points per parallel task of the grouped kernel
 _CALL_PAIRS = 2 ** 24
 
 
-def _call_chunks(work: NDArray) -> list[tuple[int, int]]:
-    """Consecutive ranges of tasks, each of at most ``_CALL_PAIRS`` pairs of work (a task of
-    more is a range of its own)."""
+def _threads() -> int:
+    from numba import get_num_threads
+    return max(1, int(get_num_threads()))
+
+
+def _call_chunks(work: NDArray, threads: int) -> list[tuple[int, int]]:
+    """Consecutive ranges of tasks, each of at most ``_CALL_PAIRS`` pairs of work or, when
+    the tasks are larger, of ``threads`` tasks (one for each thread of the call)."""
     out, lo, acc = [], 0, 0
     for t, w in enumerate(work.tolist()):
-        if acc and acc + w > _CALL_PAIRS:
+        if acc and acc + w > _CALL_PAIRS and t - lo >= threads:
             out.append((lo, t))
             lo, acc = t, 0
         acc += w
@@ -254,7 +259,7 @@ def segment_velocity_numba(points: ArrayLike, starts: ArrayLike, ends: ArrayLike
     ox, oy, oz = np.zeros(p), np.zeros(p), np.zeros(p)
     if p and a.shape[0]:
         terms = _segment_terms(a, b, g, rc4)
-        step = max(_BLOCK, _CALL_PAIRS // a.shape[0] // _BLOCK * _BLOCK)
+        step = max(_BLOCK * _threads(), _CALL_PAIRS // a.shape[0] // _BLOCK * _BLOCK)
         for lo in range(0, p, step):  # bounded calls: a signal is handled between them
             hi = min(lo + step, p)
             o = (ox[lo:hi], oy[lo:hi], oz[lo:hi])
@@ -292,10 +297,15 @@ def grouped_segment_velocity(points: ArrayLike, point_offsets: ArrayLike, starts
     if not HAVE_NUMBA:
         raise ImportError("numba is not installed; use backend='numpy'")
     lo, hi, s0, s1 = [], [], [], []
+    threads = _threads()
     for k in range(po.size - 1):
-        for p in range(int(po[k]), int(po[k + 1]), _GROUP_BLOCK):
+        # fewer points per task against many segments, so that a bounded call still has a
+        # task for every thread (a point's sum does not depend on its task)
+        n_seg = max(1, int(so[k + 1] - so[k]))
+        block = min(_GROUP_BLOCK, max(8, _CALL_PAIRS // (threads * n_seg)))
+        for p in range(int(po[k]), int(po[k + 1]), block):
             lo.append(p)
-            hi.append(min(p + _GROUP_BLOCK, int(po[k + 1])))
+            hi.append(min(p + block, int(po[k + 1])))
             s0.append(int(so[k]))
             s1.append(int(so[k + 1]))
     p = pts.shape[0]
@@ -305,7 +315,7 @@ def grouped_segment_velocity(points: ArrayLike, point_offsets: ArrayLike, starts
         terms = _segment_terms(a, b, g, rc4)
         tasks = [np.array(v, dtype=np.int64) for v in (lo, hi, s0, s1)]
         work = (tasks[1] - tasks[0]) * (tasks[3] - tasks[2])
-        for t0, t1 in _call_chunks(work):  # bounded calls: a signal is handled between them
+        for t0, t1 in _call_chunks(work, threads):  # bounded calls: signals between them
             _grouped_compiled(px, py, pz, *terms, ox, oy, oz, *(v[t0:t1] for v in tasks))
     return np.stack([ox, oy, oz], axis=1)
 
