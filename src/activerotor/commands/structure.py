@@ -17,8 +17,9 @@ from activerotor.io_atomic import (atomic_output_dir, atomic_output_file, check_
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("validate", help="check a rotor or RAS case file against its schema")
-    p.add_argument("case", help="YAML case file (rotor, or RAS with kind: actuator | circuit)")
+    p = sub.add_parser("validate", help="check a rotor, RAS or ground-resonance case file")
+    p.add_argument("case", help="YAML case file (rotor, RAS with kind: actuator | circuit, or "
+                                "ground_resonance)")
     p.set_defaults(func=_validate)
 
     p = sub.add_parser("modes", help="coupled rotating natural frequencies and mode shapes")
