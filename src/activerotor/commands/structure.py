@@ -17,8 +17,9 @@ from activerotor.io_atomic import (atomic_output_dir, atomic_output_file, check_
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("validate", help="check a rotor or RAS case file against its schema")
-    p.add_argument("case", help="YAML case file (rotor, or RAS with kind: actuator | circuit)")
+    p = sub.add_parser("validate", help="check a rotor, RAS or ground-resonance case file")
+    p.add_argument("case", help="YAML case file (rotor, RAS with kind: actuator | circuit, or "
+                                "ground_resonance)")
     p.set_defaults(func=_validate)
 
     p = sub.add_parser("modes", help="coupled rotating natural frequencies and mode shapes")
@@ -45,6 +46,11 @@ def _validate(args: argparse.Namespace) -> int:
     from activerotor.case import case_warnings, parse_case
     from activerotor.yaml_input import read_yaml
     data = read_yaml(args.case, "case")
+    from activerotor.stability.ground import is_ground_resonance_case, parse_ground_case
+    if is_ground_resonance_case(data):  # the case of `stability` (it was refused here)
+        model = parse_ground_case(data, str(args.case))
+        print(f"{args.case}: valid (ground-resonance case, {model.blades} blades)")
+        return 0
     if isinstance(data, dict) and "kind" in data and "schema_version" not in data:
         from activerotor.actuators.piezo.cases import ActuatorCase, build_actuator, case_from_dict
         ras = case_from_dict(data, where=Path(args.case).name)
@@ -53,6 +59,9 @@ def _validate(args: argparse.Namespace) -> int:
         print(f"{args.case}: valid (RAS case, kind {ras.kind})")
         return 0
     case = parse_case(data, source=str(args.case))
+    if case.blade.section is not None:  # the checks of the section analysis (response/twist)
+        from activerotor.structure.active_section import analyze, section_from_spec
+        analyze(section_from_spec(case.blade.section))
     for warning in case_warnings(case):
         print(f"activerotor: {warning}", file=sys.stderr)
     print(f"{args.case}: valid (schema_version {case.schema_version}, {case.rotor.hub.type} "
