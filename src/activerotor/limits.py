@@ -26,6 +26,9 @@ PITCH_DEG_MAX = 60.0
 HIGHER_HARMONIC_MIN = 2
 HIGHER_HARMONIC_MAX = 24
 HIGHER_HARMONIC_DEG_MAX = 30.0
+#: points per warm-started chain of a sweep (``--block``; a fixed number: the chains, and so the
+#: results, must not depend on the number of workers)
+SWEEP_BLOCK_DEFAULT = 4
 #: plausible rotor tip speed Omega R (m/s) and radius (m)
 TIP_SPEED_M_S = (10.0, 400.0)
 RADIUS_M = (0.05, 50.0)

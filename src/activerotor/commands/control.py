@@ -13,7 +13,6 @@ from typing import Any
 from activerotor import limits
 from activerotor.commands._common import (check_range, check_workers, finite_float,
                                          load_rotor_case, rename_flag_errors)
-from activerotor.control.objective import K_HARMONICS
 from activerotor.errors import InputError
 from activerotor.io_atomic import atomic_output_dir, check_output_dir
 
@@ -120,6 +119,7 @@ def summary(result) -> dict:
 
 def _control(args: argparse.Namespace) -> int:
     from activerotor.control import ControlSettings, default_channels, multicyclic_control
+    from activerotor.control.objective import K_HARMONICS
     from activerotor.control.multicyclic import control_case
     from activerotor.control.objective import OBJECTIVES
     from activerotor.inflow.base import check_inflow_name

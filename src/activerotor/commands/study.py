@@ -13,7 +13,7 @@ from activerotor.errors import InputError, Terminated
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from activerotor.study.runner import DEFAULT_BLOCK
+    from activerotor.limits import SWEEP_BLOCK_DEFAULT as DEFAULT_BLOCK   # not study.runner (xarray)
     p = sub.add_parser("sweep", help="parameter sweep over case-file fields (local pool or dask)")
     p.add_argument("case", help="YAML case file (the base case)")
     p.add_argument("--param", action="append", required=True, metavar="PATH=VALUES",

@@ -40,6 +40,7 @@ import yaml
 from activerotor._version import __version__
 from activerotor.case import Case, load_case
 from activerotor.errors import InputError, short_repr
+from activerotor.limits import SWEEP_BLOCK_DEFAULT
 from activerotor.io_atomic import (MANIFEST, try_lock, check_output_dir, partial_dir,
                                    read_manifest, read_member, remove_stale_siblings)
 from activerotor.parallel import SerialExecutor, is_dask, local_executor, shutdown_now
@@ -56,9 +57,8 @@ DATASET = "sweep.nc"
 #: the Dataset is rewritten after a chain at most this often (s), and always at the end or on
 #: an interruption: ~20 ms per write would otherwise be 10-20 % of a 0.1-0.2 s trim
 SAVE_INTERVAL_S = 1.0
-#: points per warm-started chain (a fixed number: the chains, and so the results, must not
-#: depend on the number of workers)
-DEFAULT_BLOCK = 4
+#: points per warm-started chain (limits.SWEEP_BLOCK_DEFAULT: the CLI reads it without this module)
+DEFAULT_BLOCK = SWEEP_BLOCK_DEFAULT
 
 
 @dataclass(frozen=True)
