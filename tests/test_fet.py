@@ -206,3 +206,60 @@ def test_nan_residual_raises():
 def test_wrong_residual_shape_is_input_error():
     with pytest.raises(InputError, match="residual"):
         solve_periodic(lambda q, qd, qdd, psi: q[:, :1], 2, TimeMesh(4, 4))
+
+
+def _loop_fd_blocks(residual, q, qd, qdd, psi, rel_step, central):
+    """Reference: one residual call per perturbed DOF (the blocks' definition, written here
+    independently of fet._fd_blocks)."""
+    n_t, n = q.shape
+    r0 = residual(q, qd, qdd, psi)
+    out = []
+    for which in range(3):
+        base = (q, qd, qdd)[which]
+        scale = np.maximum(np.abs(base).max(axis=0), 1.0)
+        D = np.empty((n_t, n, n))
+        for k in range(n):
+            h = rel_step * scale[k]
+            up, dn = [q, qd, qdd], [q, qd, qdd]
+            xp, xm = base.copy(), base.copy()
+            xp[:, k] += h
+            xm[:, k] -= h
+            up[which], dn[which] = xp, xm
+            rp = residual(*up, psi)
+            D[:, :, k] = (rp - residual(*dn, psi)) / (2 * h) if central else (rp - r0) / h
+        out.append(D)
+    return out
+
+
+@pytest.mark.parametrize("central", [False, True])
+def test_fd_blocks_stacked_match_one_call_per_dof(central):
+    """The tangent's blocks from one stacked residual call per q, q', q'' equal those of one
+    call per DOF, for a residual coupling the DOFs nonlinearly and varying with psi."""
+    from activerotor.response.fet import _fd_blocks
+    rng = np.random.default_rng(3)
+    n_t, n = 12, 4
+    M = rng.standard_normal((n, n))
+    psi = np.linspace(0.0, 2 * np.pi, n_t, endpoint=False)
+
+    calls = []
+
+    def residual(q, qd, qdd, ps):
+        calls.append(q.shape[0])
+        s = np.sin(ps)[:, None]
+        return qdd @ M.T + (1 + s) * qd ** 2 + np.cos(q) * q[:, ::-1] + s * q ** 3 \
+            + 0.1 * qdd * q
+
+    q, qd, qdd = (rng.standard_normal((n_t, n)) for _ in range(3))
+    r0 = residual(q, qd, qdd, psi)
+    ref = _loop_fd_blocks(residual, q, qd, qdd, psi, 1e-6, central)
+    calls.clear()
+    got = _fd_blocks(residual, q, qd, qdd, psi, r0, 1e-6, central)
+    assert len(calls) == 3 and calls[0] == (2 if central else 1) * n * n_t
+    for a, b in zip(got, ref):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+    # the strided tangent uses the blocks of every third time for its neighbours
+    got3 = _fd_blocks(residual, q, qd, qdd, psi, r0, 1e-6, central, stride=3)
+    ref3 = _loop_fd_blocks(residual, q[::3], qd[::3], qdd[::3], psi[::3], 1e-6, central)
+    for a, b in zip(got3, ref3):
+        np.testing.assert_allclose(a[::3], b, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(a[1::3], b, rtol=1e-12, atol=1e-12)

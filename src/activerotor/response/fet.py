@@ -220,28 +220,30 @@ def _fd_blocks(residual: Residual, q: NDArray, qd: NDArray, qdd: NDArray, psi: N
         nearest = np.minimum(np.arange(q.shape[0]) // stride, sub.size - 1)
         return A[nearest], B[nearest], C[nearest]
     n_t, n = q.shape
+    # the residual is pointwise in time (r at psi_j depends on the state at psi_j only; the
+    # blocks above rely on it), so the n perturbations of one of q, q', q'' are evaluated in
+    # one call on n copies of the times stacked: the same arithmetic, one n-th of the calls
+    reps = 2 if central else 1
+    stack = [np.tile(x, (n * reps, 1)) for x in (q, qd, qdd)]
+    psi_s = np.tile(psi, n * reps)
+    rows = np.arange(n_t)
     blocks: list[NDArray] = []
     for which in range(3):
         base = (q, qd, qdd)[which]
         scale = np.maximum(np.max(np.abs(base), axis=0), 1.0)
-        D = np.empty((n_t, n, n))
+        h = rel_step * scale                                  # (n,) step of each DOF
+        args = list(stack)
+        x = stack[which].copy()
         for k in range(n):
-            h = rel_step * scale[k]
-            args_p = [q, qd, qdd]
-            xp = base.copy()
-            xp[:, k] += h
-            args_p[which] = xp
-            rp = residual(args_p[0], args_p[1], args_p[2], psi)
+            x[k * n_t + rows, k] += h[k]
             if central:
-                args_m = [q, qd, qdd]
-                xm = base.copy()
-                xm[:, k] -= h
-                args_m[which] = xm
-                rm = residual(args_m[0], args_m[1], args_m[2], psi)
-                D[:, :, k] = (rp - rm) / (2.0 * h)
-            else:
-                D[:, :, k] = (rp - r0) / h
-        blocks.append(D)
+                x[(n + k) * n_t + rows, k] -= h[k]
+        args[which] = x
+        r = np.asarray(residual(args[0], args[1], args[2], psi_s), float)
+        rp = r[:n * n_t].reshape(n, n_t, n)                   # (k, t, i): r_i(t) with DOF k up
+        rm = r[n * n_t:].reshape(n, n_t, n) if central else r0[None]
+        D = ((rp - rm) / ((1.0 + central) * h[:, None, None])).transpose(1, 2, 0)
+        blocks.append(np.ascontiguousarray(D))
     return blocks[0], blocks[1], blocks[2]
 
 

@@ -192,6 +192,7 @@ def case_inflow_model(case: Case, inflow: str) -> InflowModel:
     return get_inflow_model(inflow, **case_inflow_options(case, inflow))
 
 
+@single_threaded_blas
 def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None = None,
          mode: str | None = None, options: ResponseOptions | None = None,
          tol: float = 1e-7, max_iter: int = 25, mode_update_deg: float = 1.0,
