@@ -263,3 +263,28 @@ def test_fd_blocks_stacked_match_one_call_per_dof(central):
     for a, b in zip(got3, ref3):
         np.testing.assert_allclose(a[::3], b, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(a[1::3], b, rtol=1e-12, atol=1e-12)
+
+
+def test_singular_tangent_raises_with_history():
+    """A DOF that no equation contains gives a singular tangent: refused with the residual
+    history, not a Newton step of garbage."""
+    def residual(q, qd, qdd, psi):
+        r = np.empty_like(q)
+        r[:, 0] = qdd[:, 0] + q[:, 0] - np.cos(psi)
+        r[:, 1] = 1.0 + 0.0 * q[:, 1]
+        return r
+    with pytest.raises(ConvergenceError, match="singular tangent"):
+        solve_periodic(residual, 2)
+
+
+def test_dense_tangent_solves_like_lapack_and_reports_rcond():
+    from activerotor.response.fet import _DenseLU
+    rng = np.random.default_rng(5)
+    K = rng.standard_normal((40, 40)) + 8.0 * np.eye(40)
+    b = rng.standard_normal(40)
+    t = _DenseLU(K)
+    np.testing.assert_allclose(K @ t.solve(b), b, rtol=0, atol=1e-12)
+    assert t.rcond == pytest.approx(1.0 / np.linalg.cond(K, 1), rel=1e-10)
+    assert not t.singular
+    K[:, 3] = K[:, 7]                      # two equal columns: singular
+    assert _DenseLU(K).singular

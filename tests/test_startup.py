@@ -1,5 +1,6 @@
 """A command imports only what it uses (issue 28): ``trim --json`` loads neither the study layer
-nor xarray, pandas or dask, and ``--help`` loads no solver.  Checked on ``sys.modules`` inside a
+nor xarray, pandas, dask or scipy (numpy does the trim's linear algebra), and ``--help`` loads
+no solver.  Checked on ``sys.modules`` inside a
 fresh interpreter running the CLI's ``main`` -- never by timing."""
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import sys
 from conftest import EXAMPLES, ROOT
 
 #: packages the command must not import (top-level names, and the study layer of activerotor)
-_HEAVY = ("xarray", "pandas", "dask", "distributed", "matplotlib", "activerotor.study",
+_HEAVY = ("xarray", "pandas", "dask", "distributed", "matplotlib", "scipy", "activerotor.study",
           "activerotor.results", "activerotor.plots", "activerotor.control")
 
 
@@ -38,7 +39,7 @@ def _loaded_after(argv: list[str]) -> tuple[int, list[str], str]:
     return r["rc"], r["loaded"], r["out"]
 
 
-def test_trim_json_imports_no_study_xarray_pandas_or_dask():
+def test_trim_json_imports_no_study_xarray_pandas_dask_or_scipy():
     rc, loaded, out = _loaded_after(["trim", str(EXAMPLES / "hingeless.yaml"), "--json"])
     assert rc == 0
     assert "controls_deg" in json.loads(out)           # the command did its work

@@ -160,3 +160,25 @@ def test_si_table_equals_nondimensional_uniform():
     b = activerotor.modes(parse_case(data), pitch_deg=-6)
     for ma, mb in zip(a.modes[:9], b.modes[:9]):
         assert mb.frequency_per_rev == pytest.approx(ma.frequency_per_rev, rel=1e-9)
+
+
+def test_generalized_eigh_matches_lapack_sygv():
+    """The numpy Cholesky reduction of the modes' K x = lambda M x gives LAPACK's (scipy's
+    sygv) eigenvalues and M-orthonormal eigenvectors, on a non-diagonal mass matrix."""
+    import numpy as np
+    import scipy.linalg
+
+    from activerotor.structure.modes import generalized_eigh
+    rng = np.random.default_rng(11)
+    A = rng.standard_normal((30, 30))
+    K = A @ A.T + 0.1 * np.eye(30)
+    B = rng.standard_normal((30, 30))
+    M = B @ B.T + 30 * np.eye(30)
+    w, x = generalized_eigh(K, M)
+    w_ref, x_ref = scipy.linalg.eigh(K, M)
+    np.testing.assert_allclose(w, w_ref, rtol=1e-11)
+    np.testing.assert_allclose(x.T @ M @ x, np.eye(30), atol=1e-11)
+    np.testing.assert_allclose(K @ x, M @ x * w, atol=1e-10)
+    # the same vectors up to sign
+    s = np.sign(np.sum(x * x_ref, axis=0))
+    np.testing.assert_allclose(x * s, x_ref, atol=1e-8)

@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from activerotor.errors import ConvergenceError, InputError
@@ -175,13 +174,31 @@ class Tangent(Protocol):
 
 
 class _DenseLU:
-    """LU factorization of the time-FE tangent with a ``solve`` method."""
+    """The time-FE tangent, factorized once for many ``solve`` calls: held as its inverse (one
+    LAPACK gesv on the identity, numpy only: no scipy import on a trim's path, about 0.25 s of
+    a command's start), so a solve is one matrix-vector product.  ``rcond`` is the reciprocal
+    1-norm condition number 1 / (||K||_1 ||K^-1||_1); the solver refuses a tangent whose
+    rcond is below ``RCOND_MIN`` (or not finite) as singular."""
+
+    #: smallest reciprocal condition number of a usable tangent (about 10 eps: below it a
+    #: Newton step has no correct digit)
+    RCOND_MIN = 1e-15
 
     def __init__(self, K: NDArray) -> None:
-        self.lu = scipy.linalg.lu_factor(K, check_finite=False)
+        try:
+            self.inverse = np.linalg.inv(K)
+        except np.linalg.LinAlgError:           # an exactly singular pivot
+            self.inverse = np.full(K.shape, np.nan)
+        norm_k = float(np.abs(K).sum(axis=0).max())
+        norm_i = float(np.abs(self.inverse).sum(axis=0).max())
+        self.rcond = 1.0 / (norm_k * norm_i) if norm_k * norm_i > 0 else 0.0
+
+    @property
+    def singular(self) -> bool:
+        return not (np.isfinite(self.rcond) and self.rcond > self.RCOND_MIN)
 
     def solve(self, b: NDArray) -> NDArray:
-        return scipy.linalg.lu_solve(self.lu, b, check_finite=False)
+        return self.inverse @ b
 
 
 def _assemble_tangent(mesh: TimeMesh, A: NDArray, B: NDArray, C: NDArray, n_dof: int) -> NDArray:
@@ -343,8 +360,7 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
                 raise ConvergenceError(what, resids, tol, detail=f"NaN/Inf in the tangent at iteration {it}")
             with np.errstate(all="ignore"):
                 tangent = _DenseLU(K)
-            if not np.all(np.isfinite(tangent.lu[0])) or np.min(np.abs(np.diag(tangent.lu[0]))) \
-                    <= 1e-14 * np.max(np.abs(np.diag(tangent.lu[0]))):
+            if tangent.singular:
                 raise ConvergenceError(what, resids, tol, detail=f"singular tangent at iteration {it}")
             fresh = True
         dxi = -tangent.solve(R.ravel()).reshape(N, n_dof)

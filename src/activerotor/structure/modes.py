@@ -13,7 +13,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from activerotor.case import Case
 from activerotor.errors import InputError
@@ -74,6 +73,17 @@ class ModesResult:
         return sorted(chosen, key=lambda m: m.frequency_per_rev)
 
 
+def generalized_eigh(K: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs of K x = lambda M x (K symmetric, M symmetric positive definite), ascending,
+    with x^T M x = 1: the Cholesky reduction of LAPACK's sygv (M = L L^T, eigh of
+    L^-1 K L^-T, x = L^-T y) in numpy, so that the modes need no scipy import."""
+    L = np.linalg.cholesky(M)
+    Li = np.linalg.inv(L)
+    A = Li @ K @ Li.T
+    evals, y = np.linalg.eigh(0.5 * (A + A.T))
+    return evals, Li.T @ y
+
+
 def solve_modes(model: BladeModel, theta_75: float = 0.0, speed_ratio: float = 1.0,
                 n_modes: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues omega^2 (in units of Omega_ref^2) and mass-normalized eigenvectors."""
@@ -81,7 +91,7 @@ def solve_modes(model: BladeModel, theta_75: float = 0.0, speed_ratio: float = 1
     K = mats.stiffness(speed_ratio)
     M = mats.M
     K = 0.5 * (K + K.T)
-    evals, evecs = scipy.linalg.eigh(K, M)
+    evals, evecs = generalized_eigh(K, M)
     if n_modes is not None:
         evals, evecs = evals[:n_modes], evecs[:, :n_modes]
     return evals, evecs
