@@ -447,8 +447,19 @@ def rigid_propulsive_trim(rotor: RigidRotor, vehicle: VehicleModel, mu: float, i
     # in the coefficient form of the equilibrium residuals)
     y0 = np.append(np.asarray(x0, dtype=float)[:6], vehicle.CW)
 
+    seen: dict[tuple[float, ...], RotorLoads] = {}
+
     def fun(y: NDArray) -> NDArray:
-        _, _, loads = _rotor_state(rotor, y[0], y[1], y[2], mu, y[3], model, y[6], n_psi, n_harmonics)
+        # phi_s and theta_tr move only the vehicle balance, not the rotor: their Jacobian
+        # columns reuse the rotor state of the point they perturb (the same loads, exactly)
+        key = (float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(y[6]))
+        loads = seen.get(key)
+        if loads is None:
+            _, _, loads = _rotor_state(rotor, y[0], y[1], y[2], mu, y[3], model, y[6], n_psi,
+                                       n_harmonics)
+            if len(seen) > 64:
+                seen.clear()
+            seen[key] = loads
         return np.append(equilibrium_residuals(loads, mu, y[3], y[4], y[5], vehicle),
                          y[6] - max(loads.CT, 0.0))
 
