@@ -156,6 +156,8 @@ class PeriodicSolution:
     step_history: list[float] = field(default_factory=list)
     residual_history: list[float] = field(default_factory=list)
     tangent: Tangent | None = field(default=None, repr=False)  # LU of the last tangent
+    #: the weak-residual scale R_ref of the convergence test (a nearby solve may reuse it)
+    residual_ref: float | None = None
 
     @property
     def psi(self) -> NDArray:
@@ -290,7 +292,8 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
                    jacobian: Jacobian | None = None, residual_tol: float = 1e-6,
                    fd_step: float = 1e-6, fd_central: bool = False,
                    what: str = "finite-element-in-time Newton",
-                   tangent: Tangent | None = None, tangent_stride: int = 1) -> PeriodicSolution:
+                   tangent: Tangent | None = None, tangent_stride: int = 1,
+                   residual_ref: float | None = None) -> PeriodicSolution:
     """Periodic solution of r(q, q', q'', psi) = 0 by finite elements in time + Newton (Eqs. 2.245-2.259).
 
     ``residual(q, qd, qdd, psi)`` takes arrays (n_times, n_dof) (psi: (n_times,)) and returns r of the same
@@ -302,7 +305,8 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
     Modified Newton: a tangent is kept while each iteration reduces the residual by at least a
     factor 4 and refreshed when one does not.  ``tangent``: the LU factorization of a tangent from
     a nearby solution (``PeriodicSolution.tangent``) to start with (the trim's perturbed and
-    successive responses).
+    successive responses).  ``residual_ref``: the R_ref of a nearby problem
+    (``PeriodicSolution.residual_ref``) instead of evaluating the residual at xi = 0 once more.
 
     Converged when ||dxi|| <= tol * max(||xi||, 1e-12) and ||R|| <= residual_tol * R_ref (R_ref the larger
     weak-residual norm at xi = 0 and at xi0, or 1 if both are zero).  Raises ConvergenceError otherwise, or on
@@ -337,7 +341,9 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
     q, qd, qdd, r, R = weak(xi)
     # residual scale independent of the start point: the larger of ||R(0)|| (the forcing) and ||R(xi0)||
     ref = float(np.linalg.norm(R))
-    if xi0 is not None:
+    if residual_ref is not None:
+        ref = max(ref, float(residual_ref))
+    elif xi0 is not None:
         ref = max(ref, float(np.linalg.norm(weak(np.zeros_like(xi))[4])))
     ref = ref if ref > 0 and np.isfinite(ref) else 1.0
     resids.append(float(np.linalg.norm(R)))
@@ -381,9 +387,9 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
         if not (np.isfinite(rel) and np.all(np.isfinite(R))):
             raise ConvergenceError(what, resids, tol, detail=f"NaN/Inf after iteration {it}")
         if rel <= tol and resids[-1] <= residual_tol * ref:
-            return PeriodicSolution(mesh, xi, q, qd, qdd, it, steps, resids, tangent)
+            return PeriodicSolution(mesh, xi, q, qd, qdd, it, steps, resids, tangent, ref)
         if np.linalg.norm(xi) == 0.0 and resids[-1] == 0.0:
-            return PeriodicSolution(mesh, xi, q, qd, qdd, it, steps, resids, tangent)
+            return PeriodicSolution(mesh, xi, q, qd, qdd, it, steps, resids, tangent, ref)
         if resids[-1] > 0.25 * resids[-2]:
             tangent = None          # the kept tangent converges too slowly: refresh it
             if fresh and stride > 1:

@@ -162,14 +162,15 @@ class Response:
 @single_threaded_blas
 def solve_response(ffm: PeriodicModel, op: OperatingPoint, options: ResponseOptions,
                    mesh: TimeMesh | None = None, xi0: NDArray | None = None,
-                   tangent: Tangent | None = None) -> Response:
+                   tangent: Tangent | None = None, residual_ref: float | None = None) -> Response:
     """Periodic response at the operating point ``op`` (Newton on the finite-element-in-time
     equations) and its loads.  ``xi0`` and ``tangent`` (from a nearby solution) warm-start the
-    Newton iterations."""
+    Newton iterations; ``residual_ref`` is that solution's residual scale (fet.solve_periodic)."""
     mesh = mesh or TimeMesh(options.time_elements, options.time_gauss)
     sol = solve_periodic(ffm.residual_at(op), ffm.n_modes, mesh, xi0=xi0, tol=options.tol,
                          max_iter=options.max_iter, what="blade response (time-FE Newton)",
-                         tangent=tangent, tangent_stride=options.tangent_stride)
+                         tangent=tangent, tangent_stride=options.tangent_stride,
+                         residual_ref=residual_ref)
     loads = ffm.blade_loads(sol, op, options.n_psi)
     hub = hub_loads(loads.root, ffm.rotor.n_blades, ffm.precone, exact_precone=True)
     return Response(ffm, sol, op, loads, hub)

@@ -418,6 +418,7 @@ class _TrimState:
         self.ffm: PeriodicModel | None = None
         self.J: NDArray | None = None    # last trim Jacobian (reused across inflow cycles)
         self.tangent: Tangent | None = None  # time-FE tangent of the last response (warm start)
+        self.residual_ref: float | None = None   # and its residual scale (fet.solve_periodic)
         self.vehicle: VehicleModel | None = vehicle_model(case, CW) if case.vehicle is not None and CW > 0 else None
 
     def rebuild(self, theta_75: float) -> None:
@@ -427,6 +428,7 @@ class _TrimState:
         self.theta_modes = theta_75
         self.xi = None
         self.tangent = None
+        self.residual_ref = None
 
     @property
     def model(self) -> PeriodicModel:
@@ -448,12 +450,14 @@ class _TrimState:
         if ct is None:
             raise RuntimeError("_TrimState.response: no thrust estimate for the inflow")
         op = OperatingPoint(self.mu, x, self.field(x, ct))
-        r = solve_response(self.model, op, self.opts, xi0=self.xi, tangent=self.tangent)
+        r = solve_response(self.model, op, self.opts, xi0=self.xi, tangent=self.tangent,
+                           residual_ref=self.residual_ref)
         self.n_solves += 1
         self.timings["responses"] += time.perf_counter() - t0
         if keep:
             self.xi = r.solution.xi
             self.tangent = r.solution.tangent
+            self.residual_ref = r.solution.residual_ref
         return r
 
     def initial_thrust(self, x: Controls) -> float:
