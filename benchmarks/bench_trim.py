@@ -14,10 +14,16 @@ Prints, each beside its target:
       (``trim(start=previous)``: controls, modal model, time-FE solution and tangent and trim
       Jacobian of the neighbour);
   (f) the in-process trim in two subprocesses, OPENBLAS_NUM_THREADS unset vs = 1.
+Before/after: (a) and (c) are also run, interleaved with this tree's, on a baseline tree
+(``--baseline REF``, default the commit this branch forked from main: ``git merge-base HEAD
+main``; its ``src`` exported by ``git archive`` into a temporary directory), each a range over
+``--repeat`` fresh processes, so the ratio compares the two engines on the same loaded machine
+in the same minutes.
 The run itself uses one BLAS thread unless OPENBLAS_NUM_THREADS is set, like the CLI entry point.
 No assertion: the figures are printed, not tested.
 
 Run:  PYTHONPATH=src python benchmarks/bench_trim.py [--skip-sweep] [--skip-growth]
+      [--baseline REF | --no-baseline] [--repeat N]
 """
 
 from __future__ import annotations
@@ -26,12 +32,17 @@ import os
 import sys
 
 # same default as activerotor.cli (one BLAS thread); the children of (f) keep the environment they get
-if "numpy" not in sys.modules and "--in-process-json" not in sys.argv:
+if "numpy" not in sys.modules and "--in-process-json" not in sys.argv \
+        and "--tight-json" not in sys.argv:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import json  # noqa: E402
+import resource  # noqa: E402
+import statistics  # noqa: E402
 import subprocess  # noqa: E402
+import tarfile  # noqa: E402
+import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -39,7 +50,7 @@ import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
-TARGETS = {"trim_cpu": 0.25, "process_wall": 1.0, "growth": 2.5, "sweep": 3.0}
+TARGETS = {"trim_cpu": 0.15, "process_wall": 0.6, "growth": 2.0, "sweep": 3.0}
 
 
 def _timed(fn, repeat: int = 3) -> tuple[float, float]:
@@ -88,6 +99,30 @@ def in_process() -> dict[str, float]:
             "rigid": r.timings["rigid_trim"]}
 
 
+def tight_and_default() -> dict[str, dict[str, list[float]]]:
+    """Controls and hub loads of the default trim and of a tight one (trim and time-FE
+    tolerances 1e-11, the tangent at every Gauss time): what the before/after compares."""
+    import dataclasses
+
+    from activerotor.response.forward import ResponseOptions
+    case = _case()
+    out = {}
+    for name in ("default", "tight"):
+        opts = ResponseOptions.from_case(case)
+        kw = {}
+        if name == "tight":
+            opts, kw = dataclasses.replace(opts, tol=1e-11, tangent_stride=1), {"tol": 1e-11}
+        r = trim_with(case, opts, kw)
+        out[name] = {"controls": list(r.controls.vector()), "steady": list(r.response.hub.steady),
+                     "vibratory": list(r.response.hub.vibratory)}
+    return out
+
+
+def trim_with(case, options, kw):
+    from activerotor.trim.elastic import trim
+    return trim(case, mu=0.35, inflow="drees", options=options, **kw)
+
+
 def _openblas_threads(env: dict[str, str]) -> str:
     """OpenBLAS's thread count in a fresh process with ``env`` (numpy's OpenBLAS build), or '?'."""
     code = ("import ctypes, glob, os, numpy as np\n"
@@ -103,6 +138,104 @@ def _openblas_threads(env: dict[str, str]) -> str:
     return r.stdout.strip() or "?"
 
 
+def _baseline_src(ref: str, into: Path) -> Path:
+    """``src`` of the commit ``ref`` exported into ``into`` (git archive): the baseline engine."""
+    sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", ref + "^{commit}"],
+                         check=True, capture_output=True, text=True).stdout.strip()
+    data = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", sha, "src"],
+                          check=True, capture_output=True).stdout
+    tar = into / "src.tar"
+    tar.write_bytes(data)
+    with tarfile.open(tar) as t:
+        t.extractall(into, filter="data")
+    return into / "src"
+
+
+def _env_for(src: Path) -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(src)
+    return env
+
+
+def _child_in_process(src: Path) -> dict:
+    """(a) in a fresh process on the engine in ``src``."""
+    out = subprocess.run([sys.executable, __file__, "--in-process-json"], env=_env_for(src),
+                         check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _child_tight(src: Path) -> dict:
+    out = subprocess.run([sys.executable, __file__, "--tight-json"], env=_env_for(src),
+                         check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _max_rel(a: list[float], b: list[float]) -> float:
+    x, y = np.asarray(a), np.asarray(b)
+    return float(np.max(np.abs(x - y) / np.maximum(np.abs(y), 1e-300)))
+
+
+def _whole_process(src: Path) -> tuple[float, float]:
+    """(c) once: wall time and CPU time (user + sys, this child alone) of the trim command."""
+    cmd = [sys.executable, "-m", "activerotor.cli", "trim", str(EXAMPLES / "hingeless.yaml"),
+           "--json"]
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    w0 = time.perf_counter()
+    subprocess.run(cmd, env=_env_for(src), check=True, capture_output=True)
+    wall = time.perf_counter() - w0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+
+
+def _range(values: list[float], fmt: str = "{:.3f}") -> str:
+    return f"{fmt.format(min(values))}-{fmt.format(max(values))}"
+
+
+def before_after(ref: str, repeat: int) -> None:
+    """(a) and (c) on the baseline ``ref`` and on this tree, interleaved, ``repeat`` times."""
+    with tempfile.TemporaryDirectory(prefix="bench_trim_base_") as tmp:
+        base = _baseline_src(ref, Path(tmp))
+        trees = {"baseline": base, "this tree": ROOT / "src"}
+        trim_cpu: dict[str, list[float]] = {k: [] for k in trees}
+        proc: dict[str, list[tuple[float, float]]] = {k: [] for k in trees}
+        info: dict[str, dict] = {}
+        for _ in range(repeat):
+            for name, src in trees.items():
+                r = _child_in_process(src)
+                trim_cpu[name].append(r["cpu"])
+                info[name] = r
+                proc[name].append(_whole_process(src))
+        print(f"before/after ({ref} = {_short_sha(ref)} vs this tree; {repeat} fresh processes "
+              f"each, interleaved; load average {os.getloadavg()[0]:.1f} at the end):")
+        for name in trees:
+            walls = [w for w, _ in proc[name]]
+            cpus = [c for _, c in proc[name]]
+            print(f"    {name:<10} (a) trim CPU {_range(trim_cpu[name])} s (best of 3 in each "
+                  f"process; {info[name]['iterations']} iterations, {info[name]['responses']} "
+                  f"responses)   (c) `trim --json` wall {_range(walls, '{:.2f}')} s, CPU "
+                  f"{_range(cpus, '{:.2f}')} s")
+        ra = statistics.median(trim_cpu["baseline"]) / statistics.median(trim_cpu["this tree"])
+        rc = statistics.median(c for _, c in proc["baseline"]) \
+            / statistics.median(c for _, c in proc["this tree"])
+        rw = min(w for w, _ in proc["baseline"]) / min(w for w, _ in proc["this tree"])
+        print(f"    speed-up (baseline / this tree): (a) trim CPU {ra:.2f}x (medians), (c) whole "
+              f"process CPU {rc:.2f}x (medians), wall {rw:.2f}x (best)")
+        b, t = _child_tight(base), _child_tight(ROOT / "src")
+        for what in ("tight", "default"):
+            print(f"    results, {what} tolerances, this tree vs baseline (max relative "
+                  "difference): " + ", ".join(
+                      f"{k} {_max_rel(t[what][k], b[what][k]):.1e}"
+                      for k in ("controls", "steady", "vibratory")))
+        print("    this tree, default vs tight tolerances: " + ", ".join(
+            f"{k} {_max_rel(t['default'][k], t['tight'][k]):.1e}"
+            for k in ("controls", "steady", "vibratory")))
+
+
+def _short_sha(ref: str) -> str:
+    return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", ref], check=True,
+                          capture_output=True, text=True).stdout.strip()
+
+
 def _mark(value: float, target: float) -> str:
     return f"(target <= {target:g}: {'met' if value <= target else 'NOT met'})"
 
@@ -110,11 +243,19 @@ def _mark(value: float, target: float) -> str:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--in-process-json", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--tight-json", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--skip-sweep", action="store_true")
     p.add_argument("--skip-growth", action="store_true")
+    p.add_argument("--baseline", default=None, metavar="REF",
+                   help="git commit of the baseline engine (default: git merge-base HEAD main)")
+    p.add_argument("--no-baseline", action="store_true", help="skip the before/after runs")
+    p.add_argument("--repeat", type=int, default=3, help="fresh processes per tree (before/after)")
     args = p.parse_args()
-    if args.in_process_json:                          # child of (f)
+    if args.in_process_json:                          # child of (f) and of the before/after
         print(json.dumps(in_process()))
+        return
+    if args.tight_json:                               # child of the before/after
+        print(json.dumps(tight_and_default()))
         return
 
     env_threads = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
@@ -130,16 +271,17 @@ def main() -> None:
 
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
-    cmd = [sys.executable, "-m", "activerotor.cli", "trim", str(EXAMPLES / "hingeless.yaml"),
-           "--json"]
-    walls = []
-    for _ in range(3):
-        w0 = time.perf_counter()
-        subprocess.run(cmd, env=env, check=True, capture_output=True)
-        walls.append(time.perf_counter() - w0)
+    runs = [_whole_process(ROOT / "src") for _ in range(5)]
+    walls = [w for w, _ in runs]
     print(f"(c) whole process `python -m activerotor.cli trim examples/hingeless.yaml --json`: "
-          f"wall {min(walls):.2f} s best of 3 (runs {', '.join(f'{w:.2f}' for w in walls)}) "
-          f"{_mark(min(walls), TARGETS['process_wall'])}")
+          f"wall {min(walls):.2f} s best of 5 (runs {', '.join(f'{w:.2f}' for w in walls)}; CPU "
+          f"{_range([c for _, c in runs], '{:.2f}')} s) {_mark(min(walls), TARGETS['process_wall'])}")
+
+    if not args.no_baseline:
+        ref = args.baseline or subprocess.run(
+            ["git", "-C", str(ROOT), "merge-base", "HEAD", "main"], check=True,
+            capture_output=True, text=True).stdout.strip()
+        before_after(ref, args.repeat)
 
     if not args.skip_growth:
         from activerotor.response.forward import ResponseOptions
