@@ -88,16 +88,37 @@ class Airfoil:
         (a documented assumption, docs/forward_flight.md)."""
         a = np.asarray(alpha, dtype=float)
         slope = self.lift_slope(mach)
-        w = high_angle_weight(a)
         lin = self.c0 + slope * a
-        high = slope * np.sin(a) * np.cos(a) + self.c0 * np.cos(a) ** 2
-        return w * lin + (1.0 - w) * high
+        # the blend only where |alpha| > 20 deg (elsewhere w = 1 and the value is the linear
+        # one exactly): the trig of the ramp costs more than the rest of the section's lift
+        big = np.abs(a) > ALPHA_LINEAR
+        if not big.any():
+            return lin
+        if a.ndim == 0:
+            w = high_angle_weight(a)
+            return w * lin + (1.0 - w) * (slope * np.sin(a) * np.cos(a) + self.c0 * np.cos(a) ** 2)
+        ab, sb = a[big], (np.broadcast_to(slope, a.shape)[big] if np.ndim(slope) else slope)
+        w = high_angle_weight(ab)
+        high = sb * np.sin(ab) * np.cos(ab) + self.c0 * np.cos(ab) ** 2
+        out = np.array(lin, dtype=float)
+        out[big] = w * lin[big] + (1.0 - w) * high
+        return out
 
     def cm_all_angles(self, alpha: ArrayLike) -> NDArray:
         """C_m with the same large-angle blend on the f1 term (f1 sin cos beyond 45 deg)."""
         a = np.asarray(alpha, dtype=float)
-        w = high_angle_weight(a)
-        return self.f0 + self.f1 * (w * a + (1.0 - w) * np.sin(a) * np.cos(a))
+        if self.f1 == 0.0:
+            return self.f0 + 0.0 * a
+        out = self.f0 + self.f1 * a
+        big = np.abs(a) > ALPHA_LINEAR      # the blend only where it is not the linear value
+        if a.ndim == 0 and big:
+            w = high_angle_weight(a)
+            return self.f0 + self.f1 * (w * a + (1.0 - w) * np.sin(a) * np.cos(a))
+        if big.any():
+            ab = a[big]
+            w = high_angle_weight(ab)
+            out[big] = self.f0 + self.f1 * (w * ab + (1.0 - w) * np.sin(ab) * np.cos(ab))
+        return out
 
     def cd(self, alpha: ArrayLike) -> NDArray:
         a = np.asarray(alpha, dtype=float)
