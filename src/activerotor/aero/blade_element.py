@@ -94,6 +94,9 @@ class SectionKinematics:
     precone: float
     _director_motion: Callable[[slice | NDArray], tuple[NDArray, ...]] | None = field(
         default=None, repr=False, compare=False)
+    #: cos and sin of theta1 (computed with the directors; the section loads reuse them)
+    cos_theta1: NDArray | None = field(default=None, repr=False, compare=False)
+    sin_theta1: NDArray | None = field(default=None, repr=False, compare=False)
 
     @cached_property
     def director_motion(self) -> tuple[NDArray, ...]:
@@ -293,7 +296,7 @@ def section_kinematics(x: NDArray, psi: NDArray, F: NDArray, Fd: NDArray, Fdd: N
                              theta1_dd=t1dd, r=_vec(*r), rd=_vec(*rd), rdd=_vec(*rdd), T=T,
                              accel=accel, velocity=velocity, omega=omega, rot_jac=rot_jac,
                              precone=float(precone),
-                             _director_motion=director_motion)
+                             _director_motion=director_motion, cos_theta1=c, sin_theta1=s)
 
 
 @dataclass(frozen=True)

@@ -219,7 +219,9 @@ class ForwardFlightModel:
                            ) -> tuple[NDArray, SectionLoads]:
         """Q_el - Q_ext at the quadrature points and the section loads."""
         loads = self.section_loads(kin, op)
-        Q = elastic_stress(kin.F, kin.theta1, self.Kc) - self.generalized_loads(kin, loads)
+        cs = None if kin.cos_theta1 is None or kin.sin_theta1 is None \
+            else (kin.cos_theta1, kin.sin_theta1)
+        Q = elastic_stress(kin.F, kin.theta1, self.Kc, cs) - self.generalized_loads(kin, loads)
         return Q, loads
 
     # ---- residual --------------------------------------------------------------------------

@@ -37,10 +37,12 @@ def _cross(a: NDArray, b: NDArray) -> NDArray:
                      a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
-def elastic_stress(F: NDArray, theta1: NDArray, Kc: NDArray) -> NDArray:
+def elastic_stress(F: NDArray, theta1: NDArray, Kc: NDArray,
+                   cos_sin: tuple[NDArray, NDArray] | None = None) -> NDArray:
     """Elastic generalized stress Q (..., 11) conjugate to the fields F (..., 11) for the
-    section stiffness Kc (n_x, 5, 5) of (2.51) and the total pitch theta1 (rad)."""
-    c1, s1 = np.cos(theta1), np.sin(theta1)
+    section stiffness Kc (n_x, 5, 5) of (2.51) and the total pitch theta1 (rad); ``cos_sin``:
+    cos and sin of theta1 if the caller has them."""
+    c1, s1 = (np.cos(theta1), np.sin(theta1)) if cos_sin is None else cos_sin
     v2, w2, w1 = F[..., V2], F[..., W2], F[..., W1]
     kf = w2 * c1 - v2 * s1
     kl = v2 * c1 + w2 * s1
@@ -48,11 +50,11 @@ def elastic_stress(F: NDArray, theta1: NDArray, Kc: NDArray) -> NDArray:
     eps = (F[..., U1], kf, kl, F[..., P2], tau)
     # sig = K eps over the nonzero entries of the section stiffness
     sig = [0.0] * 5
+    nonzero = np.any(Kc, axis=0).tolist()
     for a in range(5):
         for b in range(5):
-            k = Kc[:, a, b]
-            if np.any(k):
-                sig[a] = sig[a] + k * eps[b]
+            if nonzero[a][b]:
+                sig[a] = sig[a] + Kc[:, a, b] * eps[b]
     Q = np.zeros(F.shape)
     Q[..., U1] = sig[0]
     Q[..., W2] = c1 * sig[1] + s1 * sig[2]
@@ -88,7 +90,8 @@ def inertial_loads(kin, mass: NDArray, eg: NDArray, km1_sq: NDArray, km2_sq: NDA
         twist = np.zeros(kin.theta1.shape)
     else:
         cb2 = np.cos(kin.precone) ** 2
-        s1, c1 = np.sin(kin.theta1), np.cos(kin.theta1)
+        s1 = np.sin(kin.theta1) if kin.sin_theta1 is None else kin.sin_theta1
+        c1 = np.cos(kin.theta1) if kin.cos_theta1 is None else kin.cos_theta1
         twist = -mass * (km1_sq + km2_sq) * kin.theta1_dd \
             - mass * (km2_sq - km1_sq) * cb2 * s1 * c1
     return force, moment, twist
