@@ -185,12 +185,14 @@ def blade_loads(ffm: ForwardFlightModel, solution, op: OperatingPoint, n_psi: in
     # the hinge identity uses the hinge's virtual displacement in the discretised kinematics:
     # radial arm x, and the section moments' virtual work per unit rotation about x (theta_1),
     # y (-w') and z (v')
-    mj = np.einsum("...ki,...i->...k", kin.rot_jac, sl.moment)
-    mom_v = np.stack([mj[..., 2] + sl.twist, -mj[..., 1], mj[..., 0]], axis=-1)
-    rv = kin.r.copy()
-    rv[..., 0] = ffm.x[None, :]
-    root_v = np.concatenate([force, moments_about(-1.0, rv, f, mom_v, ffm.w, ffm.x)], axis=1)
-    hinge_residual = _hinge_moment_residual(ffm, root_v, p, pd)
+    hinge_residual = None
+    if ffm.model.root.kind == "articulated":      # (a hinge moment only where there is a hinge)
+        mj = np.einsum("...ki,...i->...k", kin.rot_jac, sl.moment)
+        mom_v = np.stack([mj[..., 2] + sl.twist, -mj[..., 1], mj[..., 0]], axis=-1)
+        rv = kin.r.copy()
+        rv[..., 0] = ffm.x[None, :]
+        root_v = np.concatenate([force, moments_about(-1.0, rv, f, mom_v, ffm.w, ffm.x)], axis=1)
+        hinge_residual = _hinge_moment_residual(ffm, root_v, p, pd)
     model = ffm.model
     st = np.linspace(model.nodes[0], 1.0, 21) if stations is None else np.asarray(stations, float)
 
