@@ -13,7 +13,8 @@ Prints, each beside its target:
   (e) a 20-point mu sweep (0.02 .. 0.40) in one process, cold and with continuation
       (``trim(start=previous)``: controls, modal model, time-FE solution and tangent and trim
       Jacobian of the neighbour);
-  (f) the in-process trim in two subprocesses, OPENBLAS_NUM_THREADS unset vs = 1.
+  (f) the in-process trim in fresh subprocesses, OPENBLAS_NUM_THREADS unset vs = 1, interleaved
+      ``--repeat`` times (ranges and the ratio of the medians).
 Before/after: (a) and (c) are also run, interleaved with this tree's, on a baseline tree
 (``--baseline REF``, default the commit this branch forked from main: ``git merge-base HEAD
 main``; its ``src`` exported by ``git archive`` into a temporary directory), each a range over
@@ -321,22 +322,29 @@ def main() -> None:
               f"guess=secant prediction)): CPU {c:.2f} s, wall {w:.2f} s "
               f"{_mark(c, TARGETS['sweep'])}")
 
-    res = {}
-    for label, value in (("unset", None), ("1", "1")):
-        e = dict(env)
-        e.pop("OPENBLAS_NUM_THREADS", None)
-        if value is not None:
-            e["OPENBLAS_NUM_THREADS"] = value
-        out = subprocess.run([sys.executable, __file__, "--in-process-json"], env=e, check=True,
-                             capture_output=True, text=True).stdout
-        res[label] = json.loads(out.strip().splitlines()[-1])
-        res[label]["threads"] = _openblas_threads(e)
-    u, o = res["unset"], res["1"]
-    print(f"(f) in-process trim, OPENBLAS_NUM_THREADS unset ({u['threads']} threads): CPU "
-          f"{u['cpu']:.3f} s, wall {u['wall']:.3f} s; = 1 ({o['threads']} thread): CPU "
-          f"{o['cpu']:.3f} s, wall {o['wall']:.3f} s -> threaded / "
-          f"single wall {u['wall'] / o['wall']:.2f} (target <= 1: "
-          f"{'met' if u['wall'] <= 1.05 * o['wall'] else 'NOT met'}, 5 % noise allowance)")
+    res: dict[str, list[dict]] = {"unset": [], "1": []}
+    threads = {}
+    for _ in range(args.repeat):                       # the two interleaved, --repeat times
+        for label, value in (("unset", None), ("1", "1")):
+            e = dict(env)
+            e.pop("OPENBLAS_NUM_THREADS", None)
+            if value is not None:
+                e["OPENBLAS_NUM_THREADS"] = value
+            out = subprocess.run([sys.executable, __file__, "--in-process-json"], env=e,
+                                 check=True, capture_output=True, text=True).stdout
+            res[label].append(json.loads(out.strip().splitlines()[-1]))
+            threads[label] = _openblas_threads(e)
+    med = {k: {q: statistics.median(r[q] for r in v) for q in ("cpu", "wall")}
+           for k, v in res.items()}
+    ratio = med["unset"]["wall"] / med["1"]["wall"]
+    print(f"(f) in-process trim, {args.repeat} fresh processes each, interleaved: "
+          f"OPENBLAS_NUM_THREADS unset ({threads['unset']} threads) CPU "
+          f"{_range([r['cpu'] for r in res['unset']])} s, wall "
+          f"{_range([r['wall'] for r in res['unset']])} s; = 1 ({threads['1']} thread) CPU "
+          f"{_range([r['cpu'] for r in res['1']])} s, wall {_range([r['wall'] for r in res['1']])}"
+          f" s -> unset / one thread: wall {ratio:.2f}, CPU "
+          f"{med['unset']['cpu'] / med['1']['cpu']:.2f} (medians; target wall <= 1.05: "
+          f"{'met' if ratio <= 1.05 else 'NOT met'}); load average {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":
