@@ -30,7 +30,7 @@ PHASES = (
     ("converged responses (time-FE Newton)", "response/fet.py", "solve_periodic"),
     ("  finite-difference tangent blocks", "response/fet.py", "_fd_blocks"),
     ("  tangent assembly", "response/fet.py", "_assemble_tangent"),
-    ("  tangent factorization (inverse; LU before)", "response/fet.py", "__init__"),
+    ("  tangent factorization (inverse)", "response/fet.py", "_inverse_and_rcond"),
     ("trim-Jacobian columns (one Newton step each)", "response/forward.py",
      "linearized_response"),
     ("blade and hub loads of the responses", "response/loads.py", "blade_loads"),

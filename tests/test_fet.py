@@ -278,13 +278,13 @@ def test_singular_tangent_raises_with_history():
 
 
 def test_dense_tangent_solves_like_lapack_and_reports_rcond():
-    from activerotor.response.fet import _DenseLU
+    from activerotor.response.fet import _DenseTangent
     rng = np.random.default_rng(5)
     K = rng.standard_normal((40, 40)) + 8.0 * np.eye(40)
     b = rng.standard_normal(40)
-    t = _DenseLU(K)
+    t = _DenseTangent(K)
     np.testing.assert_allclose(K @ t.solve(b), b, rtol=0, atol=1e-12)
     assert t.rcond == pytest.approx(1.0 / np.linalg.cond(K, 1), rel=1e-10)
     assert not t.singular
     K[:, 3] = K[:, 7]                      # two equal columns: singular
-    assert _DenseLU(K).singular
+    assert _DenseTangent(K).singular

@@ -155,7 +155,7 @@ class PeriodicSolution:
     iterations: int
     step_history: list[float] = field(default_factory=list)
     residual_history: list[float] = field(default_factory=list)
-    tangent: Tangent | None = field(default=None, repr=False)  # LU of the last tangent
+    tangent: Tangent | None = field(default=None, repr=False)  # the last tangent, factorized
     #: the weak-residual scale R_ref of the convergence test (a nearby solve may reuse it)
     residual_ref: float | None = None
 
@@ -175,25 +175,29 @@ class Tangent(Protocol):
     def solve(self, b: NDArray) -> NDArray: ...
 
 
-class _DenseLU:
-    """The time-FE tangent, factorized once for many ``solve`` calls: held as its inverse (one
-    LAPACK gesv on the identity, numpy only: no scipy import on a trim's path, about 0.25 s of
-    a command's start), so a solve is one matrix-vector product.  ``rcond`` is the reciprocal
-    1-norm condition number 1 / (||K||_1 ||K^-1||_1); the solver refuses a tangent whose
-    rcond is below ``RCOND_MIN`` (or not finite) as singular."""
+def _inverse_and_rcond(K: NDArray) -> tuple[NDArray, float]:
+    """K^-1 (numpy's gesv on the identity; NaN if a pivot is exactly zero) and the reciprocal
+    1-norm condition number 1 / (||K||_1 ||K^-1||_1)."""
+    try:
+        inverse = np.linalg.inv(K)
+    except np.linalg.LinAlgError:               # an exactly singular pivot
+        inverse = np.full(K.shape, np.nan)
+    norms = float(np.abs(K).sum(axis=0).max()) * float(np.abs(inverse).sum(axis=0).max())
+    return inverse, (1.0 / norms if norms > 0 else 0.0)
+
+
+class _DenseTangent:
+    """The time-FE tangent, factorized once for many ``solve`` calls: held as its inverse (numpy
+    only: no scipy import on a trim's path, about 0.25 s of a command's start), so a solve is
+    one matrix-vector product.  The solver refuses a tangent whose reciprocal condition number
+    ``rcond`` is below ``RCOND_MIN`` (or not finite) as singular."""
 
     #: smallest reciprocal condition number of a usable tangent (about 10 eps: below it a
     #: Newton step has no correct digit)
     RCOND_MIN = 1e-15
 
     def __init__(self, K: NDArray) -> None:
-        try:
-            self.inverse = np.linalg.inv(K)
-        except np.linalg.LinAlgError:           # an exactly singular pivot
-            self.inverse = np.full(K.shape, np.nan)
-        norm_k = float(np.abs(K).sum(axis=0).max())
-        norm_i = float(np.abs(self.inverse).sum(axis=0).max())
-        self.rcond = 1.0 / (norm_k * norm_i) if norm_k * norm_i > 0 else 0.0
+        self.inverse, self.rcond = _inverse_and_rcond(K)
 
     @property
     def singular(self) -> bool:
@@ -208,8 +212,8 @@ def _assemble_tangent(mesh: TimeMesh, A: NDArray, B: NDArray, C: NDArray, n_dof:
 
     Element by element: a Gauss time touches only the 6 local unknowns of its element, so the element
     blocks (6 n_dof)^2 are formed with one small einsum and added into the global matrix (block-banded,
-    periodic).  It is factorized densely: at these sizes (a few hundred unknowns) LAPACK's dense LU is
-    as fast as a sparse one and needs no scipy.sparse import.
+    periodic).  It is factorized densely (:class:`_DenseTangent`): at these sizes (a few hundred
+    unknowns) a dense factorization is as fast as a sparse one and needs no scipy import.
     """
     ne, ng = mesh.n_elements, mesh.n_gauss
     n = n_dof
@@ -303,7 +307,7 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
     6 n_dof with ``fd_central``): K_T = sum_j w_j H_j^T (A_j H_j + B_j H'_j + C_j H''_j).
 
     Modified Newton: a tangent is kept while each iteration reduces the residual by at least a
-    factor 4 and refreshed when one does not.  ``tangent``: the LU factorization of a tangent from
+    factor 4 and refreshed when one does not.  ``tangent``: the factorization of a tangent from
     a nearby solution (``PeriodicSolution.tangent``) to start with (the trim's perturbed and
     successive responses).  ``residual_ref``: the R_ref of a nearby problem
     (``PeriodicSolution.residual_ref``) instead of evaluating the residual at xi = 0 once more.
@@ -365,7 +369,7 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
             if not np.all(np.isfinite(K)):
                 raise ConvergenceError(what, resids, tol, detail=f"NaN/Inf in the tangent at iteration {it}")
             with np.errstate(all="ignore"):
-                tangent = _DenseLU(K)
+                tangent = _DenseTangent(K)
             if tangent.singular:
                 raise ConvergenceError(what, resids, tol, detail=f"singular tangent at iteration {it}")
             fresh = True
