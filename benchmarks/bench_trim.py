@@ -176,10 +176,18 @@ def _max_rel(a: list[float], b: list[float]) -> float:
     return float(np.max(np.abs(x - y) / np.maximum(np.abs(y), 1e-300)))
 
 
-def _whole_process(src: Path) -> tuple[float, float]:
-    """(c) once: wall time and CPU time (user + sys, this child alone) of the trim command."""
+#: the imports of `trim --json` alone: the command line parsed, the trim and the case loaded
+IMPORTS_ONLY = ("from activerotor.cli import build_parser; build_parser(); "
+                "import activerotor.trim.elastic, activerotor.case")
+
+
+def _whole_process(src: Path, imports_only: bool = False) -> tuple[float, float]:
+    """(c) once: wall time and CPU time (user + sys, this child alone) of the trim command
+    (or of its imports alone)."""
     cmd = [sys.executable, "-m", "activerotor.cli", "trim", str(EXAMPLES / "hingeless.yaml"),
            "--json"]
+    if imports_only:
+        cmd = [sys.executable, "-c", IMPORTS_ONLY]
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     w0 = time.perf_counter()
     subprocess.run(cmd, env=_env_for(src), check=True, capture_output=True)
@@ -199,6 +207,7 @@ def before_after(ref: str, repeat: int) -> None:
         trees = {"baseline": base, "this tree": ROOT / "src"}
         trim_cpu: dict[str, list[float]] = {k: [] for k in trees}
         proc: dict[str, list[tuple[float, float]]] = {k: [] for k in trees}
+        imports: dict[str, list[float]] = {k: [] for k in trees}
         info: dict[str, dict] = {}
         for _ in range(repeat):
             for name, src in trees.items():
@@ -206,6 +215,7 @@ def before_after(ref: str, repeat: int) -> None:
                 trim_cpu[name].append(r["cpu"])
                 info[name] = r
                 proc[name].append(_whole_process(src))
+                imports[name].append(_whole_process(src, imports_only=True)[1])
         print(f"before/after ({ref} = {_short_sha(ref)} vs this tree; {repeat} fresh processes "
               f"each, interleaved; load average {os.getloadavg()[0]:.1f} at the end):")
         for name in trees:
@@ -214,7 +224,8 @@ def before_after(ref: str, repeat: int) -> None:
             print(f"    {name:<10} (a) trim CPU {_range(trim_cpu[name])} s (best of 3 in each "
                   f"process; {info[name]['iterations']} iterations, {info[name]['responses']} "
                   f"responses)   (c) `trim --json` wall {_range(walls, '{:.2f}')} s, CPU "
-                  f"{_range(cpus, '{:.2f}')} s")
+                  f"{_range(cpus, '{:.2f}')} s, of which its imports CPU "
+                  f"{_range(imports[name], '{:.2f}')} s")
         ra = statistics.median(trim_cpu["baseline"]) / statistics.median(trim_cpu["this tree"])
         rc = statistics.median(c for _, c in proc["baseline"]) \
             / statistics.median(c for _, c in proc["this tree"])
