@@ -9,7 +9,7 @@ Prints, each beside its target:
   (c) the whole process ``python -m activerotor.cli trim examples/hingeless.yaml --json`` (wall,
       best of 3, as a subprocess of this one, same environment);
   (d) growth: the trim with 20 beam elements, 16 time elements and 24 modes (flap 10, lag 8,
-      torsion 6), each relative to the default trim (CPU);
+      torsion 6), each relative to the default trim (CPU, best of 2);
   (e) a 20-point mu sweep (0.02 .. 0.40) in one process, cold and with continuation
       (``trim(start=previous)``: controls, modal model, time-FE solution and tangent and trim
       Jacobian of the neighbour);
@@ -305,9 +305,7 @@ def main() -> None:
                             ("24 modes (10 flap, 8 lag, 6 torsion)",
                              {"flap": 10, "lag": 8, "torsion": 6})):
             opts = ResponseOptions.from_case(case, **over)
-            c0 = time.process_time()
-            _trim(case, opts)
-            c = time.process_time() - c0
+            c, _ = _timed(lambda: _trim(case, opts), repeat=2)     # best of 2 (CPU)
             print(f"    {label:<38} CPU {c:6.2f} s  = {c / a['cpu']:4.1f}x "
                   f"{_mark(c / a['cpu'], TARGETS['growth'])}")
 
