@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from activerotor.errors import ConvergenceError, InputError
@@ -156,7 +155,9 @@ class PeriodicSolution:
     iterations: int
     step_history: list[float] = field(default_factory=list)
     residual_history: list[float] = field(default_factory=list)
-    tangent: Tangent | None = field(default=None, repr=False)  # LU of the last tangent
+    tangent: Tangent | None = field(default=None, repr=False)  # the last tangent, factorized
+    #: the weak-residual scale R_ref of the convergence test (a nearby solve may reuse it)
+    residual_ref: float | None = None
 
     @property
     def psi(self) -> NDArray:
@@ -174,14 +175,36 @@ class Tangent(Protocol):
     def solve(self, b: NDArray) -> NDArray: ...
 
 
-class _DenseLU:
-    """LU factorization of the time-FE tangent with a ``solve`` method."""
+def _inverse_and_rcond(K: NDArray) -> tuple[NDArray, float]:
+    """K^-1 (numpy's gesv on the identity; NaN if a pivot is exactly zero) and the reciprocal
+    1-norm condition number 1 / (||K||_1 ||K^-1||_1)."""
+    try:
+        inverse = np.linalg.inv(K)
+    except np.linalg.LinAlgError:               # an exactly singular pivot
+        inverse = np.full(K.shape, np.nan)
+    norms = float(np.abs(K).sum(axis=0).max()) * float(np.abs(inverse).sum(axis=0).max())
+    return inverse, (1.0 / norms if norms > 0 else 0.0)
+
+
+class _DenseTangent:
+    """The time-FE tangent, factorized once for many ``solve`` calls: held as its inverse (numpy
+    only: no scipy import on a trim's path, about 0.25 s of a command's start), so a solve is
+    one matrix-vector product.  The solver refuses a tangent whose reciprocal condition number
+    ``rcond`` is below ``RCOND_MIN`` (or not finite) as singular."""
+
+    #: smallest reciprocal condition number of a usable tangent (about 10 eps: below it a
+    #: Newton step has no correct digit)
+    RCOND_MIN = 1e-15
 
     def __init__(self, K: NDArray) -> None:
-        self.lu = scipy.linalg.lu_factor(K, check_finite=False)
+        self.inverse, self.rcond = _inverse_and_rcond(K)
+
+    @property
+    def singular(self) -> bool:
+        return not (np.isfinite(self.rcond) and self.rcond > self.RCOND_MIN)
 
     def solve(self, b: NDArray) -> NDArray:
-        return scipy.linalg.lu_solve(self.lu, b, check_finite=False)
+        return self.inverse @ b
 
 
 def _assemble_tangent(mesh: TimeMesh, A: NDArray, B: NDArray, C: NDArray, n_dof: int) -> NDArray:
@@ -189,8 +212,8 @@ def _assemble_tangent(mesh: TimeMesh, A: NDArray, B: NDArray, C: NDArray, n_dof:
 
     Element by element: a Gauss time touches only the 6 local unknowns of its element, so the element
     blocks (6 n_dof)^2 are formed with one small einsum and added into the global matrix (block-banded,
-    periodic).  It is factorized densely: at these sizes (a few hundred unknowns) LAPACK's dense LU is
-    as fast as a sparse one and needs no scipy.sparse import.
+    periodic).  It is factorized densely (:class:`_DenseTangent`): at these sizes (a few hundred
+    unknowns) a dense factorization is as fast as a sparse one and needs no scipy import.
     """
     ne, ng = mesh.n_elements, mesh.n_gauss
     n = n_dof
@@ -220,28 +243,30 @@ def _fd_blocks(residual: Residual, q: NDArray, qd: NDArray, qdd: NDArray, psi: N
         nearest = np.minimum(np.arange(q.shape[0]) // stride, sub.size - 1)
         return A[nearest], B[nearest], C[nearest]
     n_t, n = q.shape
+    # the residual is pointwise in time (r at psi_j depends on the state at psi_j only; the
+    # blocks above rely on it), so the n perturbations of one of q, q', q'' are evaluated in
+    # one call on n copies of the times stacked: the same arithmetic, one n-th of the calls
+    reps = 2 if central else 1
+    stack = [np.tile(x, (n * reps, 1)) for x in (q, qd, qdd)]
+    psi_s = np.tile(psi, n * reps)
+    rows = np.arange(n_t)
     blocks: list[NDArray] = []
     for which in range(3):
         base = (q, qd, qdd)[which]
         scale = np.maximum(np.max(np.abs(base), axis=0), 1.0)
-        D = np.empty((n_t, n, n))
+        h = rel_step * scale                                  # (n,) step of each DOF
+        args = list(stack)
+        x = stack[which].copy()
         for k in range(n):
-            h = rel_step * scale[k]
-            args_p = [q, qd, qdd]
-            xp = base.copy()
-            xp[:, k] += h
-            args_p[which] = xp
-            rp = residual(args_p[0], args_p[1], args_p[2], psi)
+            x[k * n_t + rows, k] += h[k]
             if central:
-                args_m = [q, qd, qdd]
-                xm = base.copy()
-                xm[:, k] -= h
-                args_m[which] = xm
-                rm = residual(args_m[0], args_m[1], args_m[2], psi)
-                D[:, :, k] = (rp - rm) / (2.0 * h)
-            else:
-                D[:, :, k] = (rp - r0) / h
-        blocks.append(D)
+                x[(n + k) * n_t + rows, k] -= h[k]
+        args[which] = x
+        r = np.asarray(residual(args[0], args[1], args[2], psi_s), float)
+        rp = r[:n * n_t].reshape(n, n_t, n)                   # (k, t, i): r_i(t) with DOF k up
+        rm = r[n * n_t:].reshape(n, n_t, n) if central else r0[None]
+        D = ((rp - rm) / ((1.0 + central) * h[:, None, None])).transpose(1, 2, 0)
+        blocks.append(np.ascontiguousarray(D))
     return blocks[0], blocks[1], blocks[2]
 
 
@@ -271,7 +296,8 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
                    jacobian: Jacobian | None = None, residual_tol: float = 1e-6,
                    fd_step: float = 1e-6, fd_central: bool = False,
                    what: str = "finite-element-in-time Newton",
-                   tangent: Tangent | None = None, tangent_stride: int = 1) -> PeriodicSolution:
+                   tangent: Tangent | None = None, tangent_stride: int = 1,
+                   residual_ref: float | None = None) -> PeriodicSolution:
     """Periodic solution of r(q, q', q'', psi) = 0 by finite elements in time + Newton (Eqs. 2.245-2.259).
 
     ``residual(q, qd, qdd, psi)`` takes arrays (n_times, n_dof) (psi: (n_times,)) and returns r of the same
@@ -281,9 +307,10 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
     6 n_dof with ``fd_central``): K_T = sum_j w_j H_j^T (A_j H_j + B_j H'_j + C_j H''_j).
 
     Modified Newton: a tangent is kept while each iteration reduces the residual by at least a
-    factor 4 and refreshed when one does not.  ``tangent``: the LU factorization of a tangent from
+    factor 4 and refreshed when one does not.  ``tangent``: the factorization of a tangent from
     a nearby solution (``PeriodicSolution.tangent``) to start with (the trim's perturbed and
-    successive responses).
+    successive responses).  ``residual_ref``: the R_ref of a nearby problem
+    (``PeriodicSolution.residual_ref``) instead of evaluating the residual at xi = 0 once more.
 
     Converged when ||dxi|| <= tol * max(||xi||, 1e-12) and ||R|| <= residual_tol * R_ref (R_ref the larger
     weak-residual norm at xi = 0 and at xi0, or 1 if both are zero).  Raises ConvergenceError otherwise, or on
@@ -318,7 +345,9 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
     q, qd, qdd, r, R = weak(xi)
     # residual scale independent of the start point: the larger of ||R(0)|| (the forcing) and ||R(xi0)||
     ref = float(np.linalg.norm(R))
-    if xi0 is not None:
+    if residual_ref is not None:
+        ref = max(ref, float(residual_ref))
+    elif xi0 is not None:
         ref = max(ref, float(np.linalg.norm(weak(np.zeros_like(xi))[4])))
     ref = ref if ref > 0 and np.isfinite(ref) else 1.0
     resids.append(float(np.linalg.norm(R)))
@@ -340,9 +369,8 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
             if not np.all(np.isfinite(K)):
                 raise ConvergenceError(what, resids, tol, detail=f"NaN/Inf in the tangent at iteration {it}")
             with np.errstate(all="ignore"):
-                tangent = _DenseLU(K)
-            if not np.all(np.isfinite(tangent.lu[0])) or np.min(np.abs(np.diag(tangent.lu[0]))) \
-                    <= 1e-14 * np.max(np.abs(np.diag(tangent.lu[0]))):
+                tangent = _DenseTangent(K)
+            if tangent.singular:
                 raise ConvergenceError(what, resids, tol, detail=f"singular tangent at iteration {it}")
             fresh = True
         dxi = -tangent.solve(R.ravel()).reshape(N, n_dof)
@@ -363,9 +391,9 @@ def solve_periodic(residual: Residual, n_dof: int, mesh: TimeMesh | None = None,
         if not (np.isfinite(rel) and np.all(np.isfinite(R))):
             raise ConvergenceError(what, resids, tol, detail=f"NaN/Inf after iteration {it}")
         if rel <= tol and resids[-1] <= residual_tol * ref:
-            return PeriodicSolution(mesh, xi, q, qd, qdd, it, steps, resids, tangent)
+            return PeriodicSolution(mesh, xi, q, qd, qdd, it, steps, resids, tangent, ref)
         if np.linalg.norm(xi) == 0.0 and resids[-1] == 0.0:
-            return PeriodicSolution(mesh, xi, q, qd, qdd, it, steps, resids, tangent)
+            return PeriodicSolution(mesh, xi, q, qd, qdd, it, steps, resids, tangent, ref)
         if resids[-1] > 0.25 * resids[-2]:
             tangent = None          # the kept tangent converges too slowly: refresh it
             if fresh and stride > 1:
