@@ -304,6 +304,15 @@ def test_lines_take_the_interpolated_displacement_of_the_free_lines():
     assert xf[0] > 0.45 and xf[-1] == 1.0 and xr[0] < 0.1
 
 
+def ref_core(su, g: float, age: float) -> float:
+    """Squire/Lamb-Oseen core radius at wake age ``age``: r_0^2 + 4 alpha_L delta nu t, with
+    delta nu = nu + a1 |g| up to the old-wake age and nu + a1_old |g| for the age beyond it."""
+    young = min(age, su.age_old)
+    old = age - young
+    return math.sqrt(su.r0 ** 2 + 4 * LAMB_OSEEN_ALPHA * ((su.nu + su.a1 * abs(g)) * young
+                                                          + (su.nu + su.a1_old * abs(g)) * old))
+
+
 def reference_node_velocity(su, blade, geom, cond, i, j, f):
     """Velocity at free-line node (i, f, j) summed independently: every blade's lattice on the
     root line and the free lines (rings of the panel-mean circulation, mean of two shedding
@@ -336,27 +345,35 @@ def reference_node_velocity(su, blade, geom, cond, i, j, f):
                 starts.append(P[l, jj])
                 ends.append(P[l, jj + 1])
                 gam.append(g)
-                core.append(math.sqrt(s.r0 ** 2 + 4 * LAMB_OSEEN_ALPHA
-                                      * (s.nu + s.a1 * abs(g)) * (jj + 0.5) * blade.dpsi))
+                core.append(ref_core(s, g, (jj + 0.5) * blade.dpsi))
         for jj in range(M + 1):                       # the rungs, the last the wake's end
             for m in range(lines.size - 1):
                 g = (ring[jj, m] if jj < M else 0.0) - (ring[jj - 1, m] if jj else 0.0)
                 starts.append(P[m, jj])
                 ends.append(P[m + 1, jj])
                 gam.append(g)
-                core.append(s.r_bound if jj == 0 else math.sqrt(
-                    s.r0 ** 2 + 4 * LAMB_OSEEN_ALPHA * (s.nu + s.a1 * abs(g)) * jj * blade.dpsi))
+                core.append(s.r_bound if jj == 0 else ref_core(s, g, jj * blade.dpsi))
     v = segment_velocity_numpy(geom[i, f, j][None], np.array(starts), np.array(ends),
                                np.array(gam), np.array(core))[0]
     return v + np.array([cond.mu, 0.0, -cond.mu * math.tan(cond.alpha_s)])
 
 
-def test_node_velocities_match_an_independent_biot_savart_sum():
+@pytest.mark.parametrize("old_turns", [None, 0.5])
+def test_node_velocities_match_an_independent_biot_savart_sum(old_turns):
     blade = ff_blade(SHAPES["x^2 sqrt(1-x^2)"], 0.2, 0.006, dpsi=30.0)
     cond = FlightCondition(0.2, 0.05, 0.006)
+    # old_turns 0.5: the wake older than half a revolution grows its cores 30x faster (with
+    # thin young cores, so that the split changes the velocities by more than the tolerance)
     s = FreeWakeSettings(dpsi_deg=30.0, turns=1.5, free_turns=1.5, core_growth_a1=1e-3,
-                         free_lines=3)
+                         free_lines=3, old_wake_turns=old_turns, old_core_growth_a1=3e-2)
     su = fw._setup(blade, cond, s, 1e-6)
+    if old_turns is not None:
+        assert su.age_old == pytest.approx(math.pi) and su.a1_old == 3e-2
+        plain = fw._setup(blade, cond, s.model_copy(update={"old_wake_turns": None}), 1e-6)
+        g, age = np.array([0.01, -0.02, 0.01]), np.array([0.5, math.pi, 5.0])
+        # continuous at the split, the same before it, faster growth after it
+        assert np.allclose(su.core(g, age)[:2], plain.core(g, age)[:2], rtol=1e-14)
+        assert su.core(g, age)[2] > 1.5 * plain.core(g, age)[2]
     rng = np.random.default_rng(3)
     geom = fw.rigid_wake(su, 0.2, 0.05) + 0.05 * rng.standard_normal(
         (blade.n_psi, su.free.size, su.n_zeta + 1, 3))

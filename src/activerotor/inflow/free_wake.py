@@ -322,6 +322,9 @@ class _Setup:
     #: core of a blade's own near wake in the inflow at its own lifting line (R); None: the
     #: wake's own cores
     r_lifting_line: float | None = None
+    #: wake age (rad) beyond which the cores grow with ``a1_old`` (inf: never)
+    age_old: float = math.inf
+    a1_old: float = 0.0
     fixed: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
@@ -380,9 +383,15 @@ class _Setup:
         return panel_means(self.blade.gamma, self.edges_x, self.lines[self.node_lines])
 
     def core(self, gamma: NDArray, age: NDArray) -> NDArray:
-        """Vatistas core radius with Squire growth at the given ages (R)."""
-        d = np.maximum(self.nu + self.a1 * np.abs(gamma), 0.0)
-        return np.sqrt(self.r0 ** 2 + self.growth * d * age)
+        """Vatistas core radius with Squire growth at the given ages (R): r_c^2 = r_0^2 +
+        4 alpha_L (nu + a1 |Gamma|) zeta, with a1_old instead of a1 for the age beyond
+        ``age_old`` (r_c continuous in zeta)."""
+        g = np.abs(gamma)
+        young = np.minimum(age, self.age_old)
+        d = np.maximum(self.nu + self.a1 * g, 0.0) * young
+        if math.isfinite(self.age_old):
+            d = d + np.maximum(self.nu + self.a1_old * g, 0.0) * (np.asarray(age) - young)
+        return np.sqrt(self.r0 ** 2 + self.growth * d)
 
     def shed(self, values: NDArray) -> NDArray:
         """values (N, n_lines, ...) at the shedding time of each node: (N, n_lines, M + 1, ...)
@@ -468,7 +477,9 @@ def _setup(blade: BladeGrid, cond: FlightCondition, s: FreeWakeSettings, nu: flo
                   4.0 * LAMB_OSEEN_ALPHA, nu, s.core_growth_a1, min(n_near, n_zeta), n_free,
                   s.bound_core_chords * blade.chord, lines, free,
                   None if s.lifting_line_core_chords is None
-                  else s.lifting_line_core_chords * blade.chord)
+                  else s.lifting_line_core_chords * blade.chord,
+                  math.inf if s.old_wake_turns is None else 2 * math.pi * s.old_wake_turns,
+                  s.old_core_growth_a1)
 
 
 def rigid_wake(su: _Setup, mu: float, lam: float) -> NDArray:

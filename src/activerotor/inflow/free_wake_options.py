@@ -60,6 +60,15 @@ class FreeWakeSettings(BaseModel):
     #: mu <= 0.15 (docs/free_wake.md Sec. 6); the answer is the ``core_growth_a1`` wake.  None:
     #: ``core_growth_a1`` from the first cycle
     start_core_growth_a1: float | None = Field(default=1e-2, ge=0.0, le=1e-1)
+    #: wake age, revolutions, beyond which the cores grow with ``old_core_growth_a1`` instead
+    #: of ``core_growth_a1`` (the core radius stays continuous in the age); None: one growth
+    #: throughout.  Near hover the helical wake older than about a revolution has no periodic
+    #: state with the measured a1 (the geometry change grows along the wake age and the
+    #: relaxation does not contract, docs/free_wake.md Sec. 6): the old wake's breakdown,
+    #: which the filaments do not resolve, as a faster core growth there
+    old_wake_turns: float | None = Field(default=None, gt=0.0, le=50.0)
+    #: Squire's a1 of the wake older than ``old_wake_turns``
+    old_core_growth_a1: float = Field(default=1e-2, ge=0.0, le=1e-1)
     #: wake age over which a blade's own lifting line sees its own wake as the fine sheet (the
     #: rings of every aerodynamic panel, on the rigid-wake path); 0: the lattice from the blade on
     near_wake_deg: float = Field(default=30.0, ge=0.0, le=3600.0)
