@@ -41,11 +41,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from activerotor.case import Case
-from activerotor.errors import ConvergenceError, InputError
+from activerotor.controls import Controls
+from activerotor.errors import InputError
+from activerotor.inflow.base import FrozenInflow, InflowField
+from activerotor.inflow.coupling import couple_inflow, inflow_change_deg
 from activerotor.parallel import local_executor, map_results
 from activerotor.response.harmonics import fourier_coefficients
 from activerotor.response.march import MarchOptions
-from activerotor.trim.elastic import INFLOW_GRID, TrimStart, case_inflow_model, trim
+from activerotor.trim.elastic import TrimResult, TrimStart, case_inflow_model, trim
 from activerotor.units import Scales
 
 __all__ = ["IBCPoint", "IBCResult", "SineDwell", "ibc_sweep", "ibc_controls",
@@ -225,9 +228,9 @@ class _Job:
     harmonic: int
     voltage: float
     station: float
-    base_controls: object
-    start: object
-    field: object = None           # the baseline's converged airload-dependent inflow
+    base_controls: Controls
+    start: TrimStart
+    field: InflowField | None = None     # the baseline's converged airload-dependent inflow
 
 
 def _phase(job: _Job, phase_deg: float) -> IBCPoint:
@@ -243,41 +246,36 @@ INFLOW_TOL = 1e-7
 INFLOW_CYCLES = 40
 
 
-def _prescribed(case: Case, mu: float, inflow: str, x, start, field):
+def _prescribed(case: Case, mu: float, inflow: str, x, start: TrimStart,
+                field: InflowField | None, first: TrimResult | None = None
+                ) -> tuple[TrimResult, InflowField | None]:
     """The periodic state at the prescribed controls ``x`` (open loop).  For an
     airload-dependent inflow model (finite state, free wake) the inflow is iterated to its own
-    fixed point with the actuated rotor's airloads: the response with the inflow frozen, the
-    model updated from its airloads (with the model's relaxation), until the inflow changes by
-    less than ``INFLOW_TOL`` over the disk -- starting from the baseline's converged ``field``.
-    (``trim(mode="none")`` iterates its outer loop only to the trim's inflow-angle tolerance,
-    1e-3 deg, and from a Drees start; the sweep's small-voltage linearity needs this tighter
-    fixed point, started from the baseline.)  Peters-He needs
-    13-21 cycles at the ATR's trim.  The model's staging hooks are called as in the trim's outer
-    loop (``InflowModel.observe_cycle``, ``cycle_converged``).  A model with cycle-to-cycle scatter (the free wake,
-    docs/free_wake.md) may not reach the tolerance and then raises ConvergenceError with the
-    history.  Returns the result and the converged field (None for a linear model)."""
-    from activerotor.inflow.base import FlightCondition, FrozenInflow
+    fixed point with the actuated rotor's airloads by the shared coupling loop
+    (:func:`~activerotor.inflow.coupling.couple_inflow`: the response with the inflow frozen,
+    the model updated from its airloads, its staging hooks called every cycle) until the
+    inflow changes by less than ``INFLOW_TOL`` anywhere on the disk (or by the model's own
+    ``cycle_tolerance_deg``, a free wake's coupling tolerance) -- starting from the baseline's
+    converged ``field`` and ``first``, the state flown with it (solved here when None).
+    (``trim(mode="none")`` iterates the same loop only to the trim's disk-RMS inflow-angle
+    tolerance, 1e-3 deg, and from a Drees start; the sweep's small-voltage linearity needs
+    this tighter fixed point, started from the baseline.)  Peters-He needs 13-21 cycles at
+    the ATR's trim.  Returns the result and its inflow (None for a linear model)."""
     model = case_inflow_model(case, inflow)
-    if not model.requires_airloads:
+    if not model.requires_airloads or field is None:
         return trim(case, mu, inflow, "none", start=start, guess=x), None
-    grid_x, grid_psi = INFLOW_GRID         # where the trim's outer loop compares inflows
-    changes: list[float] = []
-    for _ in range(INFLOW_CYCLES):
-        r = trim(case, mu, FrozenInflow(field, model.name), "none", start=start, guess=x)
-        resp = r.response
-        c = resp.coefficients()
-        new = model.update(FlightCondition(mu, x.alpha_s, max(float(c[2]), 0.0), float(c[3]),
-                                           float(c[4])), resp.airloads())
-        changes.append(float(np.max(np.abs(new(grid_x, grid_psi) - field(grid_x, grid_psi)))))
-        start = TrimStart.of(r)
-        # the staging hooks of the trim's outer loop (InflowModel): a free wake on its coarse
-        # grid or loose first-cycle tolerance is not final; told the change as an angle, deg
-        model.observe_cycle(math.degrees(changes[-1]))
-        if changes[-1] <= INFLOW_TOL and model.cycle_converged:
-            return r, field
-        field = new
-    raise ConvergenceError(f"open-loop IBC state with {model.name} inflow (inflow cycles)",
-                           changes, INFLOW_TOL, detail="largest inflow change per cycle")
+
+    def solve(f: InflowField, prev: TrimResult | None) -> TrimResult:
+        return trim(case, mu, FrozenInflow(f, model.name), "none", guess=x,
+                    start=start if prev is None else TrimStart.of(prev))
+
+    out = couple_inflow(model, first if first is not None else solve(field, None), field, solve,
+                        lambda r: (r.response.inflow_condition(), r.response.airloads()),
+                        lambda a, b, old, new: inflow_change_deg(new, old, "max"),
+                        math.degrees(INFLOW_TOL), INFLOW_CYCLES,
+                        f"open-loop IBC state with {model.name} inflow (inflow cycles)",
+                        "largest inflow change per cycle, deg")
+    return out.solution, out.field
 
 
 def ibc_sweep(case: Case, harmonic: int, voltage: float, phases: int = 12,
@@ -310,11 +308,11 @@ def ibc_sweep(case: Case, harmonic: int, voltage: float, phases: int = 12,
         return _march_sweep(case, base, int(harmonic), float(voltage), int(phases), mu,
                             float(station), dwell, mopts)
     start = TrimStart.of(base)
-    field = base.response.op.inflow
+    field: InflowField | None = base.response.op.inflow
     if case_inflow_model(case, inflow).requires_airloads:
         # the baseline as the actuated points are computed: the same open-loop inflow fixed
         # point at the trimmed controls (tighter than the trim's outer loop)
-        base, field = _prescribed(case, mu, inflow, base.controls, start, field)
+        base, field = _prescribed(case, mu, inflow, base.controls, start, field, first=base)
         start = TrimStart.of(base)
     job = _Job(case, mu, inflow, int(harmonic), float(voltage), float(station),
                base.controls, start, field)

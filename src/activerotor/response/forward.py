@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from collections.abc import Callable
-from typing import Protocol, runtime_checkable
+from typing import NamedTuple, Protocol, runtime_checkable
 
 from numpy.typing import NDArray
 
@@ -15,7 +15,7 @@ from activerotor.aero.blade_element import RotorAero
 from activerotor.case import Case
 from activerotor.controls import Controls, OperatingPoint
 from activerotor.errors import InputError
-from activerotor.inflow.base import Airloads, InflowField
+from activerotor.inflow.base import Airloads, FlightCondition, InflowField
 from activerotor.response.aeroelastic import ForwardFlightModel
 from activerotor.response.fet import PeriodicSolution, Tangent, TimeMesh, newton_step, solve_periodic
 from activerotor.response.hub import HubLoads, hub_loads
@@ -101,6 +101,18 @@ def build_model(case: Case, theta_75: float, options: ResponseOptions,
                               n_gauss=options.span_gauss, min_points=options.span_min_points)
 
 
+class HubCoefficients(NamedTuple):
+    """The 0/rev hub loads as coefficients (Table 2.1; forces / rho pi R^2 (Omega R)^2, moments
+    also / R), by name: H force, side force, thrust, roll and pitch moments, torque C_Q = -M_Z."""
+
+    CH: float
+    CY: float
+    CT: float
+    CMx: float
+    CMy: float
+    CQ: float
+
+
 @dataclass(frozen=True)
 class Response:
     """A converged periodic response, the operating point it was solved at, and its loads."""
@@ -157,6 +169,17 @@ class Response:
         c = load_to_coefficient(self.hub.steady, r.sigma, r.a, r.gamma, r.n_blades)
         c[5] = -c[5]
         return c
+
+    def hub_coefficients(self) -> HubCoefficients:
+        """:meth:`coefficients` by name."""
+        return HubCoefficients(*(float(v) for v in self.coefficients()))
+
+    def inflow_condition(self) -> FlightCondition:
+        """The flight condition an airload-dependent inflow model is updated with from this
+        response: its advance ratio and shaft tilt, its thrust (>= 0) and aerodynamic roll and
+        pitch moments (Sec. 2.4)."""
+        c = self.hub_coefficients()
+        return FlightCondition(self.op.mu, self.op.controls.alpha_s, max(c.CT, 0.0), c.CMx, c.CMy)
 
 
 @single_threaded_blas

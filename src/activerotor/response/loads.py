@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from activerotor.controls import OperatingPoint
+from activerotor.limits import LOAD_NAMES
 from activerotor.structure.beam import P, P1, V, V1, V2, W, W1, W2
 
 if TYPE_CHECKING:                       # annotations only: the model imports this module
@@ -64,6 +65,21 @@ class BladeLoads:
     weights: NDArray | None = None         # and their weights
     _spanwise: Callable[[], dict[str, NDArray]] | None = field(default=None, repr=False,
                                                                compare=False)
+
+    @property
+    def tip_lag(self) -> NDArray:
+        """Tip lag deflection v/R over ``psi``."""
+        return self.tip[:, 0]
+
+    @property
+    def tip_flap(self) -> NDArray:
+        """Tip flap deflection w/R over ``psi``."""
+        return self.tip[:, 1]
+
+    @property
+    def tip_twist(self) -> NDArray:
+        """Tip elastic twist phi (rad) over ``psi``."""
+        return self.tip[:, 2]
 
     @cached_property
     def _moments(self) -> dict[str, NDArray]:
@@ -249,6 +265,13 @@ def _hinge_moment_residual(ffm: ForwardFlightModel, root: NDArray, p: NDArray,
     x0 = np.array([r.x_root])
     op = ffm.model.fields_at(ffm.phi_full, x0)
     F, Fd = ffm.fields(p, op)[:, 0], ffm.fields(pd, op)[:, 0]
-    My = -r.flap_spring * F[:, W1] - r.flap_damper * Fd[:, W1] - r.flap_hinge * root[:, 2]
-    Mz = r.lag_spring * F[:, V1] + r.lag_damper * Fd[:, V1] + r.lag_hinge * root[:, 1]
-    return np.stack([root[:, 4] - My, root[:, 5] - Mz], axis=1)
+    Fy, Fz = load_component(root, "Fy"), load_component(root, "Fz")
+    My = -r.flap_spring * F[:, W1] - r.flap_damper * Fd[:, W1] - r.flap_hinge * Fz
+    Mz = r.lag_spring * F[:, V1] + r.lag_damper * Fd[:, V1] + r.lag_hinge * Fy
+    return np.stack([load_component(root, "My") - My, load_component(root, "Mz") - Mz], axis=1)
+
+
+def load_component(loads: NDArray, name: str) -> NDArray:
+    """Component ``name`` (:data:`~activerotor.limits.LOAD_NAMES`: Fx, Fy, Fz, Mx, My, Mz) of a
+    (..., 6) array of loads (e.g. :attr:`BladeLoads.root`)."""
+    return loads[..., LOAD_NAMES.index(name)]

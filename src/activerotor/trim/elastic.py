@@ -35,6 +35,7 @@ from activerotor.errors import ConvergenceError, InputError
 from activerotor.inflow import get_inflow_model
 from activerotor.inflow.free_wake_options import case_inflow_options
 from activerotor.inflow.base import FlightCondition, InflowField, InflowModel, check_inflow_name, glauert_inflow
+from activerotor.inflow.coupling import couple_inflow, inflow_change_deg
 from activerotor.controls import TRIM_VARIABLES, Controls, FlapInput, OperatingPoint, TwistInput
 from activerotor.limits import CT_SIGMA_MAX, LOAD_NAMES, TRIM_STEP_DEG_MAX, check_advance_ratio
 from activerotor.response.forward import (PeriodicModel, Response, ResponseOptions, build_model,
@@ -115,7 +116,7 @@ class TrimResult:
     @property
     def power_coefficient(self) -> float:
         """C_P = C_Q (shaft power / rho pi R^2 (Omega R)^3)."""
-        return float(self.response.coefficients()[5])
+        return self.response.hub_coefficients().CQ
 
     def summary(self) -> dict:
         """The JSON object of ``activerotor trim --json`` (loads nondimensional, Table 2.1)."""
@@ -234,7 +235,6 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
                          f"(sigma = {sigma}) "
                          "for the linear-lift, stall-free model")
     # -- initial guess: a neighbouring trim, or the rigid-blade trim ------------------------------
-    timings = {"rigid_trim": 0.0, "responses": 0.0, "modes": 0.0}
     t0 = time.perf_counter()
     base = case_controls(case)
     blade = BladeModel.from_case(case, n_elements=opts.elements)   # shared with the modal model
@@ -258,40 +258,28 @@ def trim(case: Case, mu: float | None = None, inflow: str | InflowModel | None =
                               (rt.theta_75, rt.theta_1c, rt.theta_1s))
     else:
         x0 = base
-    timings["rigid_trim"] = time.perf_counter() - t0
+    t_rigid = time.perf_counter() - t0
     rigid_controls = x0
     say(f"rigid-blade {mode} trim: " + ", ".join(f"{k} {v:.3f}" for k, v in
                                                    rigid_controls.degrees().items()))
-    if model_in.requires_airloads:
-        linear = get_inflow_model("drees")    # Fig. 2.7: start from linear inflow
-        state = _TrimState(case, opts, linear, mu, CW, timings, blade)
-    else:
-        state = _TrimState(case, opts, model_in, mu, CW, timings, blade)
-    if warm is not None:
-        state.ffm, state.theta_modes = warm.ffm, warm.theta_modes
-        state.xi, state.tangent, state.J = warm.xi, warm.tangent, warm.J
-        if warm.CT is not None:
-            state.CT = warm.CT
-    x = x0
+    # Fig. 2.7: an airload-dependent model starts from linear inflow
+    first = get_inflow_model("drees") if model_in.requires_airloads else model_in
+    state = _TrimState(case, opts, first, mu, CW, blade, warm)
     history: list[float] = []
-    iterations = 0
-    x, resp, iterations = _trim_with_modes(state, x, mode, tol, max_iter, mode_update_deg,
-                                           history, say)
+    x, resp, iterations = state.trim_with_modes(x0, mode, tol, max_iter, mode_update_deg,
+                                                history, say)
     if model_in.requires_airloads:
         x, resp, iterations = _airload_inflow_cycles(state, model_in, x, resp, mode, tol,
                                                      max_iter, mode_update_deg, history, say,
                                                      iterations)
-    timings["total"] = time.perf_counter() - t_start
+    timings = {"rigid_trim": t_rigid, **state.timings, "total": time.perf_counter() - t_start}
     return TrimResult(case=case.name, mode=mode, inflow=inflow, mu=mu,
                       controls=x, iterations=iterations, response=resp,
                       residual_history=history, tolerance=tol,
                       rigid_controls=rigid_controls,
                       target_CT=CW if mode != "none" else None,
                       responses_solved=state.n_solves, timings=timings,
-                      warm_start=WarmStart(case, mode, opts, state.ffm, state.theta_modes,
-                                           state.xi, state.tangent,
-                                           None if state.J is None else state.J.copy(),
-                                           state.CT))
+                      warm_start=state.warm_start(mode))
 
 
 def case_controls(case: Case) -> Controls:
@@ -313,84 +301,37 @@ def case_controls(case: Case) -> Controls:
     return replace(controls, blade=replace(controls.blade, flaps=flaps, twist=twist))
 
 
-def _condition(state: "_TrimState", x: Controls, resp: Response) -> FlightCondition:
-    c = resp.coefficients()
-    return FlightCondition(state.mu, x.alpha_s, max(float(c[2]), 0.0), float(c[3]), float(c[4]))
-
-
-#: where the outer loop of a prescribed-control solution compares successive inflows:
-#: 17 radii from 0.2 R to the tip by 24 azimuths
-INFLOW_GRID = (np.linspace(0.2, 1.0, 17)[:, None],
-                np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False)[None, :])
-
-
 def _airload_inflow_cycles(state: "_TrimState", model: InflowModel, x: Controls, resp: Response,
                            mode: str, tol: float, max_iter: int, mode_update_deg: float,
                            history: list[float], say: Callable[[str], None], iterations: int,
                            max_cycles: int = 30, tol_deg: float = 1e-3
                            ) -> tuple[Controls, Response, int]:
-    """Outer loop of Fig. 2.7 for airload-dependent inflow (free wake, finite state): inflow
-    from the current airloads, frozen while the rotor is re-trimmed, until the controls change
-    by less than ``tol_deg`` (for prescribed controls, ``mode="none"``: the inflow angle at the
-    tip, degrees of the RMS inflow change over the disk) and the model calls its own state
-    final (``cycle_converged``, when it has one: a free wake still on its coarse grid)."""
-    changes: list[float] = []
-    state.inflow_model = model
-    if model.cycle_tolerance_deg is not None:                   # a model may set its own
-        tol_deg = model.cycle_tolerance_deg
-    gx, gpsi = INFLOW_GRID
-    for cycle in range(1, max_cycles + 1):
-        before = resp.op.inflow
-        state.frozen = model.update(_condition(state, x, resp), resp.airloads())
-        x_new, resp, its = _trim_with_modes(state, x, mode, tol, max_iter, mode_update_deg,
-                                            history, say)
-        iterations += its
-        if mode == "none":
-            # prescribed controls never change: the cycle's change is that of the inflow
-            # angle at the tip, the RMS of d lambda over the disk grid, in degrees
-            d_lam = state.frozen(gx, gpsi) - before(gx, gpsi)
-            change = float(np.degrees(np.sqrt(np.mean(d_lam * d_lam))))
-            what = "inflow angle (disk RMS)"
-        else:
-            change = float(np.degrees(np.max(np.abs(x_new.vector() - x.vector()))))
-            what = "controls"
-        changes.append(change)
-        say(f"inflow cycle {cycle} ({model.name}): {what} changed {change:.2e} deg")
-        x = x_new
-        model.observe_cycle(change)                       # a model may stage its own cycles
-        if change <= tol_deg and model.cycle_converged:
-            return x, resp, iterations
-    raise ConvergenceError(f"{mode} trim with {model.name} inflow (outer inflow cycles)",
-                           changes, tol_deg,
-                           detail=("disk-RMS inflow-angle" if mode == "none" else "control")
-                           + " change per cycle, deg")
+    """Outer loop of Fig. 2.7 for airload-dependent inflow (free wake, finite state), the shared
+    coupling loop (:func:`~activerotor.inflow.coupling.couple_inflow`): inflow from the current
+    airloads, frozen while the rotor is re-trimmed, until the controls change by less than
+    ``tol_deg`` (for prescribed controls, ``mode="none"``: the inflow angle at the tip, degrees
+    of the RMS inflow change over the disk) and the model calls its own state final."""
+    Cycle = tuple[Controls, Response, int]        # controls, response, Newton iterations so far
 
+    def solve(field: InflowField, prev: Cycle) -> Cycle:
+        state.freeze(model, field)
+        x_new, r, its = state.trim_with_modes(prev[0], mode, tol, max_iter, mode_update_deg,
+                                              history, say)
+        return x_new, r, prev[2] + its
 
-def _trim_with_modes(state: "_TrimState", x: Controls, mode: str, tol: float, max_iter: int,
-                     mode_update_deg: float, history: list[float],
-                     say: Callable[[str], None]) -> tuple[Controls, Response, int]:
-    """Trim (or the prescribed-control response) on a modal basis at the current collective,
-    recomputing the modes when the collective moves by more than ``mode_update_deg``."""
-    iterations = 0
-    timings = state.timings
-    for rebuild in range(3):
-        if rebuild > 0 or state.ffm is None \
-                or abs(math.degrees(x.theta_75 - state.theta_modes)) > mode_update_deg:
-            t0 = time.perf_counter()
-            state.rebuild(x.theta_75)
-            timings["modes"] += time.perf_counter() - t0
-        if mode == "none":
-            resp, hist = state.prescribed(x, tol)
-        else:
-            x, resp, hist = state.newton(x, mode, tol, max_iter, say)
-        history.extend(hist)
-        iterations += len(hist) - (mode != "none")
-        if abs(math.degrees(x.theta_75 - state.theta_modes)) <= mode_update_deg or mode == "none":
-            return x, resp, iterations
-        say(f"collective moved {math.degrees(x.theta_75 - state.theta_modes):+.2f} deg from the "
-            "modal basis: recomputing modes and re-trimming")
-    raise ConvergenceError(f"{mode} trim (modal-basis update)", history, tol,
-                           detail="the collective keeps moving after 3 mode updates")
+    def change(prev: Cycle, new: Cycle, old_field: InflowField, new_field: InflowField) -> float:
+        if mode == "none":   # prescribed controls never change: the inflow's change
+            return inflow_change_deg(new_field, old_field, "rms")
+        return float(np.degrees(np.max(np.abs(new[0].vector() - prev[0].vector()))))
+
+    what = "inflow angle (disk RMS)" if mode == "none" else "controls"
+    out = couple_inflow(model, (x, resp, iterations), resp.op.inflow, solve,
+                        lambda c: (c[1].inflow_condition(), c[1].airloads()), change,
+                        tol_deg, max_cycles,
+                        f"{mode} trim with {model.name} inflow (outer inflow cycles)",
+                        ("disk-RMS inflow-angle" if mode == "none" else "control")
+                        + " change per cycle, deg", say=say, quantity=what)
+    return out.solution
 
 
 #: Trim unknowns that change only the vehicle balance, not the blade response or its inflow:
@@ -401,15 +342,18 @@ TRIM_UNKNOWNS = {"propulsive": TRIM_VARIABLES, "wind-tunnel": TRIM_VARIABLES[:3]
 
 
 class _TrimState:
-    """Holds the aeroelastic model, the warm-start solution and the inflow fixed point."""
+    """The aeroelastic model, the warm-start solution and the inflow fixed point of one trim
+    call.  Only its own methods change it (one trim; nothing of it outlives the call except
+    the values of :meth:`warm_start`)."""
 
     def __init__(self, case: Case, opts: ResponseOptions, inflow_model: InflowModel, mu: float,
-                 CW: float, timings: dict[str, float], blade: BladeModel | None = None) -> None:
+                 CW: float, blade: BladeModel | None = None, warm: WarmStart | None = None) -> None:
         self.blade = blade
         self.case, self.opts, self.inflow_model, self.mu = case, opts, inflow_model, mu
         self.CT: float | None = CW if CW > 0 else None
         self.CW = CW
-        self.timings = timings
+        #: time spent on response solves and on modal bases, s
+        self.timings = {"responses": 0.0, "modes": 0.0}
         self.xi: NDArray | None = None
         self.n_solves = 0
         self.theta_modes = 0.0
@@ -418,14 +362,55 @@ class _TrimState:
         self.J: NDArray | None = None    # last trim Jacobian (reused across inflow cycles)
         self.tangent: Tangent | None = None  # time-FE tangent of the last response (warm start)
         self.vehicle: VehicleModel | None = vehicle_model(case, CW) if case.vehicle is not None and CW > 0 else None
+        if warm is not None:        # a neighbouring trim's model, solution and Jacobian
+            self.ffm, self.theta_modes = warm.ffm, warm.theta_modes
+            self.xi, self.tangent, self.J = warm.xi, warm.tangent, warm.J
+            if warm.CT is not None:
+                self.CT = warm.CT
+
+    def warm_start(self, mode: str) -> WarmStart:
+        """What a neighbouring trim reuses of this one (values: the Jacobian copied)."""
+        return WarmStart(self.case, mode, self.opts, self.ffm, self.theta_modes, self.xi,
+                         self.tangent, None if self.J is None else self.J.copy(), self.CT)
+
+    def freeze(self, model: InflowModel, field: InflowField) -> None:
+        """Hold the inflow at ``field``, the airload-dependent ``model``'s latest update (an
+        outer inflow cycle, Fig. 2.7)."""
+        self.inflow_model, self.frozen = model, field
 
     def rebuild(self, theta_75: float) -> None:
         """A new modal basis at ``theta_75``: the modal solution and its tangent are dropped; the
         trim Jacobian (controls -> residuals) is kept as the starting Broyden estimate."""
+        t0 = time.perf_counter()
         self.ffm = build_model(self.case, theta_75, self.opts, self.blade)
         self.theta_modes = theta_75
         self.xi = None
         self.tangent = None
+        self.timings["modes"] += time.perf_counter() - t0
+
+    def trim_with_modes(self, x: Controls, mode: str, tol: float, max_iter: int,
+                        mode_update_deg: float, history: list[float],
+                        say: Callable[[str], None]) -> tuple[Controls, Response, int]:
+        """Trim (or the prescribed-control response) on a modal basis at the current collective,
+        recomputing the modes when the collective moves by more than ``mode_update_deg``; the
+        residuals are appended to ``history``."""
+        iterations = 0
+        for rebuild in range(3):
+            if rebuild > 0 or self.ffm is None \
+                    or abs(math.degrees(x.theta_75 - self.theta_modes)) > mode_update_deg:
+                self.rebuild(x.theta_75)
+            if mode == "none":
+                resp, hist = self.prescribed(x, tol)
+            else:
+                x, resp, hist = self.newton(x, mode, tol, max_iter, say)
+            history.extend(hist)
+            iterations += len(hist) - (mode != "none")
+            if abs(math.degrees(x.theta_75 - self.theta_modes)) <= mode_update_deg or mode == "none":
+                return x, resp, iterations
+            say(f"collective moved {math.degrees(x.theta_75 - self.theta_modes):+.2f} deg from "
+                "the modal basis: recomputing modes and re-trimming")
+        raise ConvergenceError(f"{mode} trim (modal-basis update)", history, tol,
+                               detail="the collective keeps moving after 3 mode updates")
 
     @property
     def model(self) -> PeriodicModel:
@@ -516,17 +501,17 @@ class _TrimState:
                                detail="relative change of C_T")
 
     def residuals(self, x: Controls, mode: str, r: Response) -> NDArray:
-        coef = r.coefficients()
         if mode == "propulsive":
-            loads = RotorLoads(*coef)
+            loads = RotorLoads(*r.coefficients())
             if self.vehicle is None:
                 raise RuntimeError("propulsive trim residuals without a vehicle model")
             return np.asarray(equilibrium_residuals(loads, self.mu, x.alpha_s, x.phi_s,
                                                     x.theta_tr, self.vehicle), float)
         # wind tunnel: thrust and zero first-harmonic flapping (tip w / blade length)
-        a, b = fourier_coefficients(r.loads.tip[:, 1], 1)
+        a, b = fourier_coefficients(r.loads.tip_flap, 1)
         length = self.model.blade_length
-        return np.array([coef[2] - self.CW, a[1] / length * self.CW, b[1] / length * self.CW])
+        return np.array([r.hub_coefficients().CT - self.CW, a[1] / length * self.CW,
+                         b[1] / length * self.CW])
 
     def newton(self, x: Controls, mode: str, tol: float, max_iter: int,
                say: Callable[[str], None]) -> tuple[Controls, Response, list[float]]:
