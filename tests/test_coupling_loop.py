@@ -89,7 +89,7 @@ def test_ibc_states_through_the_one_loop_equal_main(computed, reference):
     """The open-loop IBC states keep their fixed point (disk-max inflow change <= 1e-7 Omega R):
     the shared loop returns the state flown with the last inflow, main's loop the one before it,
     both on the same fixed point to 1e-7 in lambda (~2e-6 of the ATR's lambda): the loads
-    agree to 3e-5 relative (measured 3.1e-6 at most, docs/house_rules.md)."""
+    agree to 3e-5 relative (measured 3.1e-6 at most, docs/ibc.md)."""
     got, ref = computed["ibc"], reference["ibc"]
     assert np.allclose(got["baseline"], ref["baseline"], rtol=3e-5, atol=0)
     for g, r in zip(got["points"], ref["points"], strict=True):

@@ -695,6 +695,24 @@ class SectionData(BaseModel):
         return {k: np.interp(x, self.r, getattr(self, k)) for k in SECTION_KEYS}
 
 
+def constitutive_matrix(props: dict[str, np.ndarray], extensible: bool) -> np.ndarray:
+    """Section stiffness (..., 5, 5) of (2.51) for the strains [u', kappa_f, kappa_l, phi'', phi']
+    with the terms the thesis keeps (K11, K13, K15, K22, K25, K33, K35, K44, K55); K11 is zero
+    for an axially rigid blade (no u field).  Nondimensional (Table 2.1)."""
+    shape = np.shape(props["K22"])
+    K = np.zeros(shape + (5, 5))
+    K[..., 0, 0] = props["K11"] if extensible else 0.0
+    K[..., 0, 2] = K[..., 2, 0] = props["K13"]
+    K[..., 0, 4] = K[..., 4, 0] = props["K15"]
+    K[..., 1, 1] = props["K22"]
+    K[..., 1, 4] = K[..., 4, 1] = props["K25"]
+    K[..., 2, 2] = props["K33"]
+    K[..., 2, 4] = K[..., 4, 2] = props["K35"]
+    K[..., 3, 3] = props["K44"]
+    K[..., 4, 4] = props["K55"]
+    return K
+
+
 def _allowed(field: str, value: Any, allowed: str) -> PydanticCustomError:
     """A validator's complaint carrying (field, value, allowed) for the one-line message."""
     return PydanticCustomError("allowed", "{field}: {allowed}",
@@ -922,18 +940,13 @@ def _check_section_definiteness(case: Case) -> None:
     """The 5x5 beam constitutive matrix of (2.51), restricted to the terms kept (K11, K13, K15,
     K22, K25, K33, K35, K44, K55), must be positive definite at every station."""
     s = case.sections()
-    for i, r in enumerate(s.r):
-        k = np.zeros((5, 5))
-        k11 = s.K11[i] if not s.axial_rigid else 1.0
-        k[0, 0] = k11
-        k[0, 2] = k[2, 0] = s.K13[i]
-        k[0, 4] = k[4, 0] = s.K15[i]
-        k[1, 1] = s.K22[i]
-        k[1, 4] = k[4, 1] = s.K25[i]
-        k[2, 2] = s.K33[i]
-        k[2, 4] = k[4, 2] = s.K35[i]
-        k[3, 3] = s.K44[i] if s.K44[i] > 0 else 1.0
-        k[4, 4] = s.K55[i]
+    props = {k: np.asarray(getattr(s, k), float) for k in SECTION_KEYS}
+    # an axially rigid blade and an absent warping stiffness leave those strains out: unit
+    # diagonal terms in their place test the rest of the matrix
+    props["K11"] = np.ones_like(s.r, dtype=float) if s.axial_rigid else props["K11"]
+    props["K44"] = np.where(props["K44"] > 0, props["K44"], 1.0)
+    ks = constitutive_matrix(props, extensible=True)
+    for i, (r, k) in enumerate(zip(s.r, ks)):
         if s.axial_rigid and (s.K13[i] != 0 or s.K15[i] != 0):
             raise InputError("blade.K11", None, "a value > 0 when K13 or K15 is non-zero "
                              "(extension couplings need an axial stiffness)")

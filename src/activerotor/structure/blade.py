@@ -39,7 +39,7 @@ from typing import Literal
 
 import numpy as np
 
-from activerotor.case import Case, SectionData
+from activerotor.case import Case, SectionData, constitutive_matrix
 from activerotor.errors import InputError
 from activerotor.structure import beam
 from activerotor.structure.beam import P, P1, P2, U, U1, V, V1, V2, W, W1, W2
@@ -489,24 +489,6 @@ class BladeModel:
                   "torsion": idx[(idx < nb) & (loc >= 4)]}
         groups["axial"] = idx[idx >= nb]
         return groups
-
-
-def constitutive_matrix(props: dict[str, np.ndarray], extensible: bool) -> np.ndarray:
-    """Section stiffness (..., 5, 5) of (2.51) for the strains [u', kappa_f, kappa_l, phi'', phi']
-    with the terms the thesis keeps (K11, K13, K15, K22, K25, K33, K35, K44, K55); K11 is zero
-    for an axially rigid blade (no u field)."""
-    shape = np.shape(props["K22"])
-    K = np.zeros(shape + (5, 5))
-    K[..., 0, 0] = props["K11"] if extensible else 0.0
-    K[..., 0, 2] = K[..., 2, 0] = props["K13"]
-    K[..., 0, 4] = K[..., 4, 0] = props["K15"]
-    K[..., 1, 1] = props["K22"]
-    K[..., 1, 4] = K[..., 4, 1] = props["K25"]
-    K[..., 2, 2] = props["K33"]
-    K[..., 2, 4] = K[..., 4, 2] = props["K35"]
-    K[..., 3, 3] = props["K44"]
-    K[..., 4, 4] = props["K55"]
-    return K
 
 
 def centrifugal_tension(sections: SectionData, x: np.ndarray) -> np.ndarray:
