@@ -234,10 +234,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 # --- forward flight ----------------------------------------------------------------------------------
 def cmd_forward_flight(args: argparse.Namespace) -> int:
-    import time
-
-    from activerotor.actuators.piezo.cases import ActuatorCase, build_actuator, load_case
-    from activerotor.actuators.piezo.forward_flight import DEG, p2p_sweep, periodic_from_built
+    from activerotor.actuators.piezo.cases import ActuatorCase, load_case
+    from activerotor.actuators.piezo.forward_flight import forward_flight_sweep
 
     out = _prepare_out(args.out)
     if args.mu is not None:
@@ -250,52 +248,18 @@ def cmd_forward_flight(args: argparse.Namespace) -> int:
     ff = case.forward_flight
     n = args.n_freq if args.n_freq is not None else ff.n_freq
     check_range("--n-freq", n, 2, 5000, "an integer")
-    built = build_actuator(case)
-    model = periodic_from_built(built, args.mu, cmode=ff.cmode, network=not args.no_network and built.reference.has_network)
-    f = np.linspace(ff.f_min_hz, ff.f_max_hz, n)
-    res: dict[str, Any] = {"name": case.name, "mu": args.mu, "mu_bar": model.mu_bar,
-                           "network": model.has_network, "n_freq": n}
-    t0 = time.perf_counter()
-    curves: dict[str, np.ndarray] = {}
-    t = None
-    if args.method in ("hb", "both"):
-        curves["harmonic balance"], t = p2p_sweep(model, f, "hb", K=ff.harmonics, n_rev_window=ff.n_rev_window)
-        res["time_hb_s"] = time.perf_counter() - t0
-    if args.method in ("ode", "both"):
-        t1 = time.perf_counter()
-        curves["time integration"], t = p2p_sweep(model, f, "ode", K=ff.harmonics, n_rev_window=ff.n_rev_window, t=t)
-        res["time_ode_s"] = time.perf_counter() - t1
-    if len(curves) == 2:
-        a, b = curves["harmonic balance"], curves["time integration"]
-        res["max_rel_diff_hb_vs_ode"] = float(np.max(np.abs(a - b) / np.abs(a)))
-    main = next(iter(curves.values()))
-    i = int(np.argmax(main))
-    wref = built.omega_ref
-    res.update({
-        "f_Hz": f, "p2p_deg": {k: v for k, v in curves.items()},
-        "max_p2p_deg": float(main[i]), "f_at_max_Hz": float(f[i]),
-        "p2p_at_tuned_deg": float(np.interp(wref / (2 * math.pi), f, main)),
-        "f_tuned_Hz": wref / (2 * math.pi),
-        "averaged_frequency_Hz": model.averaged_frequency() / (2 * math.pi),
-        "instantaneous_frequency_range_Hz": [float(x / (2 * math.pi)) for x in (
-            lambda w: (w.min(), w.max()))(model.instantaneous_frequency(np.linspace(0, 2 * math.pi, 721)))],
-    })
-    try:
-        res["floquet_frequency_Hz"] = model.floquet_frequency() / (2 * math.pi)
-    except ConvergenceError:  # parametric resonance: no averaged frequency, reported as null
-        res["floquet_frequency_Hz"] = None
+    sweep = forward_flight_sweep(case, args.mu, args.method, n, network=not args.no_network)
+    res, f, curves, model = sweep.summary(), sweep.f_hz, sweep.curves, sweep.model
     if out is not None:
         from activerotor.actuators.piezo.plots import plot_p2p, plot_time_history
-        T = 2 * math.pi / model.Omega
-        tt = np.linspace(0, 4 * T, 1441)
-        q = model.hb_signal(wref, tt, ff.harmonics) * model.A_M * DEG
+        psi_deg, q = sweep.tuned_time_history(ff.harmonics)
         with atomic_output_dir(out, command="ras forward-flight", case=str(args.case)) as tmp:
             cols = [f] + list(curves.values())
             np.savetxt(tmp / "p2p.csv", np.column_stack(cols), delimiter=",",
                        header=",".join(["f_Hz"] + [k.replace(" ", "_") + "_p2p_deg" for k in curves]), comments="")
             plot_p2p(f, curves, f"{case.name}: mu = {args.mu:g} ({'with' if model.has_network else 'no'} network)",
                      tmp / "p2p.png")
-            plot_time_history(np.degrees(model.Omega * tt), {f"{wref / 2 / math.pi:.2f} Hz excitation": q},
+            plot_time_history(psi_deg, {f"{res['f_tuned_Hz']:.2f} Hz excitation": q},
                               f"{case.name}: flap deflection, mu = {args.mu:g}", tmp / "time_history.png")
             res["files"] = sorted(p.name for p in tmp.iterdir())
     if args.json:

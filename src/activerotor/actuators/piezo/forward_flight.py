@@ -22,8 +22,9 @@ window of revolutions replaces the FRF (Sec. 7.2.2).
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -35,7 +36,7 @@ from .flap import flap_loads
 from .network import RASSystem
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .cases import BuiltActuator
+    from .cases import ActuatorCase, BuiltActuator
 
 DEG = 180.0 / math.pi
 
@@ -306,3 +307,92 @@ def periodic_from_built(built: "BuiltActuator", mu: float, cmode: str = "fixed_k
 
 def with_mu(model: PeriodicRAS, mu_bar: float) -> PeriodicRAS:
     return replace(model, mu_bar=mu_bar)
+
+
+#: the sweep methods of :func:`forward_flight_sweep`: harmonic balance, time integration, both
+SWEEP_METHODS = ("hb", "ode", "both")
+
+
+@dataclass(frozen=True)
+class ForwardFlightSweep:
+    """A peak-to-peak flap deflection sweep in forward flight (Sec. 7.2.2): the excitation
+    frequencies (Hz), the curve of each method (deg), the periodic model, the tuned frequency
+    (rad/s), the Floquet frequency (Hz; None at a parametric resonance) and the seconds each
+    method took."""
+
+    name: str
+    mu: float
+    model: PeriodicRAS
+    omega_ref: float
+    f_hz: np.ndarray
+    curves: dict[str, np.ndarray]
+    seconds: dict[str, float]
+    floquet_frequency_hz: float | None
+
+    def summary(self) -> dict[str, Any]:
+        """The report of ``activerotor ras forward-flight`` (frequencies in Hz, deflections in
+        deg): the resonances (constant-coefficient averaged, Floquet, instantaneous range over a
+        revolution, Fig. 7.12) and the peak-to-peak curves, their maximum and the value at the
+        tuned frequency."""
+        m, f = self.model, self.f_hz
+        res: dict[str, Any] = {"name": self.name, "mu": self.mu, "mu_bar": m.mu_bar,
+                               "network": m.has_network, "n_freq": int(f.size)}
+        res.update({f"time_{k}_s": v for k, v in self.seconds.items()})
+        if len(self.curves) == 2:
+            a, b = self.curves["harmonic balance"], self.curves["time integration"]
+            res["max_rel_diff_hb_vs_ode"] = float(np.max(np.abs(a - b) / np.abs(a)))
+        main = next(iter(self.curves.values()))
+        i = int(np.argmax(main))
+        w = m.instantaneous_frequency(np.linspace(0, 2 * math.pi, 721))
+        f_tuned = self.omega_ref / (2 * math.pi)
+        res.update({
+            "f_Hz": f, "p2p_deg": dict(self.curves),
+            "max_p2p_deg": float(main[i]), "f_at_max_Hz": float(f[i]),
+            "p2p_at_tuned_deg": float(np.interp(f_tuned, f, main)), "f_tuned_Hz": f_tuned,
+            "averaged_frequency_Hz": m.averaged_frequency() / (2 * math.pi),
+            "instantaneous_frequency_range_Hz": [float(w.min() / (2 * math.pi)),
+                                                 float(w.max() / (2 * math.pi))],
+            "floquet_frequency_Hz": self.floquet_frequency_hz})
+        return res
+
+    def tuned_time_history(self, harmonics: int, revolutions: int = 4,
+                           n: int = 1441) -> tuple[np.ndarray, np.ndarray]:
+        """Azimuth (deg) and flap deflection (deg) over ``revolutions`` at the tuned excitation
+        frequency, by harmonic balance with ``harmonics`` (the steady periodic response)."""
+        m = self.model
+        t = np.linspace(0, revolutions * 2 * math.pi / m.Omega, n)
+        q = m.hb_signal(self.omega_ref, t, harmonics) * m.A_M * DEG
+        return np.degrees(m.Omega * t), q
+
+
+def forward_flight_sweep(case: "ActuatorCase", mu: float, method: str = "hb",
+                         n_freq: int | None = None, network: bool = True) -> ForwardFlightSweep:
+    """Peak-to-peak flap deflection against excitation frequency at advance ratio ``mu`` of an
+    actuator case with a ``forward_flight`` section (its band, harmonics, window and flap
+    aerodynamics; ``n_freq`` frequencies, default the section's): ``method`` "hb" (harmonic
+    balance), "ode" (time integration) or "both"; ``network``: with the case's R-L network
+    when it has one (Eqs. 7.18-7.43)."""
+    from .cases import build_actuator
+    if method not in SWEEP_METHODS:
+        raise InputError("method", method, " | ".join(SWEEP_METHODS))
+    ff = case.forward_flight
+    if ff is None:
+        raise InputError("forward_flight", "missing", "a forward_flight: section")
+    built = build_actuator(case)
+    model = periodic_from_built(built, mu, cmode=ff.cmode,
+                                network=network and built.reference.has_network)
+    f = np.linspace(ff.f_min_hz, ff.f_max_hz, ff.n_freq if n_freq is None else n_freq)
+    curves: dict[str, np.ndarray] = {}
+    seconds: dict[str, float] = {}
+    t = None
+    for key, label in (("hb", "harmonic balance"), ("ode", "time integration")):
+        if method in (key, "both"):
+            t0 = time.perf_counter()
+            curves[label], t = p2p_sweep(model, f, key, K=ff.harmonics,
+                                         n_rev_window=ff.n_rev_window, t=t)
+            seconds[key] = time.perf_counter() - t0
+    try:
+        floquet: float | None = model.floquet_frequency() / (2 * math.pi)
+    except ConvergenceError:   # parametric resonance: no averaged frequency, reported as None
+        floquet = None
+    return ForwardFlightSweep(case.name, mu, model, built.omega_ref, f, curves, seconds, floquet)
