@@ -505,6 +505,12 @@ def test_wake_dataset_variables_and_figures(tmp_path):
     sol = fw.solve_wake(blade, FlightCondition(0.2, 0.05, 0.006),
                         FreeWakeSettings(dpsi_deg=30.0, turns=1.0))
     data, coords = wake_variables(fw.FreeWakeField(sol, 3))
+    # the field declares them (InflowField.dataset_variables; a momentum field adds none)
+    declared = fw.FreeWakeField(sol, 3).dataset_variables()
+    assert set(declared[0]) == set(data) and set(declared[1]) == set(coords)
+    from activerotor.inflow import get_inflow_model
+    assert get_inflow_model("drees").update(FlightCondition(0.2, 0.05, 0.006)
+                                            ).dataset_variables() is None
     ds = xr.Dataset(data, coords=coords, attrs={"case": "t", "mu": 0.2})
     assert ds["wake_geometry"].shape == (12, 13, 3)
     assert np.array_equal(ds["wake_geometry"].values, sol.geometry)

@@ -99,9 +99,9 @@ def trim_dataset(result, n_harmonics: int = 12, case=None) -> xr.Dataset:
                                        "aerodynamic), trailing edge down positive"))
         ds["flap_hinge_moment_aero"] = (("psi", "flap"), L.flap_hinge_moment_aero,
                                         _nd(_MOMENT_ND))
-    if hasattr(resp.inflow, "solution"):          # free wake: geometry, inflow, miss distance
-        from activerotor.inflow.free_wake_output import wake_variables
-        wv, wc = wake_variables(resp.inflow)
+    extra = resp.inflow.dataset_variables()     # a free wake: geometry, inflow, miss distance
+    if extra is not None:
+        wv, wc = extra
         ds = ds.assign_coords(wc)
         for k, v in wv.items():
             ds[k] = v

@@ -152,6 +152,11 @@ class InflowField(ABC):
     def mean(self) -> float:
         """Disk-mean total inflow (mu tan alpha_s + lambda_i for the momentum models)."""
 
+    def dataset_variables(self) -> tuple[dict[str, Any], dict[str, Any]] | None:
+        """(data_vars, coords) the model adds to a solution's xarray Dataset (a free wake: its
+        geometry, strengths, miss distances), or None: nothing beyond the inflow itself."""
+        return None
+
 
 class InflowModel(ABC):
     """An inflow model selectable by name (``get_inflow_model``)."""

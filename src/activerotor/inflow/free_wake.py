@@ -775,6 +775,12 @@ class FreeWakeField(InflowField):
         val = rows[p, k] + t * (rows[p, k + 1] - rows[p, k])
         return (s.lam_c + val).reshape(xb.shape)
 
+    def dataset_variables(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The wake's geometry, strengths, blade inflow and miss distances
+        (inflow/free_wake_output.wake_variables)."""
+        from activerotor.inflow.free_wake_output import wake_variables
+        return wake_variables(self)
+
     @property
     def mean(self) -> float:
         """Disk-mean total inflow: area-weighted mean of lambda_i over the blade points."""
