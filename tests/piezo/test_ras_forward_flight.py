@@ -88,21 +88,22 @@ def test_averaged_frequency_constant_coefficient_vs_floquet(md900):
 
 
 def test_forward_flight_sweep_is_the_periodic_model_s_sweep():
-    """forward_flight_sweep (the ``ras forward-flight`` computation) is the harmonic-balance and
-    time-integration sweeps of periodic_from_built over the case's band, on the same window."""
+    """forward_flight_sweep (the ``ras forward-flight`` computation) is the harmonic-balance
+    sweep of periodic_from_built over the case's band and window (the time-integration sweep,
+    ~20 x slower, runs the same loop; test_harmonic_balance_equals_time_integration_1pct)."""
     from activerotor.actuators.piezo.forward_flight import forward_flight_sweep
     case = load_case(EX / "md900_ras.yaml")
     ff = case.forward_flight
-    s = forward_flight_sweep(case, 0.15, "both", n_freq=4)
-    m = periodic_from_built(build_actuator(case), 0.15, cmode=ff.cmode)
+    s = forward_flight_sweep(case, 0.15, "hb", n_freq=4)
+    built = build_actuator(case)
+    m = periodic_from_built(built, 0.15, cmode=ff.cmode)
     f = np.linspace(ff.f_min_hz, ff.f_max_hz, 4)
-    hb, t = p2p_sweep(m, f, "hb", K=ff.harmonics, n_rev_window=ff.n_rev_window)
-    ode, _ = p2p_sweep(m, f, "ode", K=ff.harmonics, t=t)
-    assert np.array_equal(s.f_hz, f) and np.array_equal(s.curves["harmonic balance"], hb)
-    assert np.array_equal(s.curves["time integration"], ode)
+    hb, _ = p2p_sweep(m, f, "hb", K=ff.harmonics, n_rev_window=ff.n_rev_window)
+    assert np.array_equal(s.f_hz, f) and list(s.curves) == ["harmonic balance"]
+    assert np.array_equal(s.curves["harmonic balance"], hb)
     r = s.summary()
     assert r["max_p2p_deg"] == pytest.approx(hb.max()) and r["mu_bar"] == pytest.approx(m.mu_bar)
-    assert r["max_rel_diff_hb_vs_ode"] == pytest.approx(np.max(np.abs(hb - ode) / hb))
-    assert r["f_tuned_Hz"] == pytest.approx(build_actuator(case).omega_ref / (2 * math.pi))
+    assert r["f_tuned_Hz"] == pytest.approx(built.omega_ref / (2 * math.pi))
+    assert "max_rel_diff_hb_vs_ode" not in r and set(s.seconds) == {"hb"}
     with pytest.raises(Exception, match="method"):
         forward_flight_sweep(case, 0.15, "rk4")
