@@ -40,12 +40,25 @@ def atr():
     return load_case(EXAMPLES / "atr.yaml")
 
 
-def test_ibc_sweep_scales_with_voltage_and_small_voltage_is_the_baseline(atr):
+@pytest.fixture(scope="module")
+def atr_trim(atr):
+    """The ATR's baseline trim (values: shared by the tests that read it)."""
+    from activerotor.trim.elastic import trim
+    return trim(atr)
+
+
+@pytest.fixture(scope="module")
+def sweep_1000(atr):
+    """3P, 1000 V, control phases 0 and 180 deg (shared: phase 0 is also the one-phase sweep's)."""
+    return ibc_sweep(atr, 3, 1000.0, 2)
+
+
+def test_ibc_sweep_scales_with_voltage_and_small_voltage_is_the_baseline(atr, sweep_1000):
     small = ibc_sweep(atr, 3, 1.0, 2)
     for p in small.points:
         assert p.shear_N == pytest.approx(small.baseline.shear_N, rel=0.05)
     a = ibc_sweep(atr, 3, 500.0, 2)
-    b = ibc_sweep(atr, 3, 1000.0, 2)
+    b = sweep_1000
     # the actuated 4P shear is far above the Drees baseline here: it doubles with the voltage
     for pa, pb in zip(a.points, b.points):
         assert pb.shear_N / pa.shear_N == pytest.approx(2.0, rel=0.1)
@@ -229,14 +242,13 @@ def test_ibc_march_bad_input(capsys, args, field):
     assert code == 2 and len(errors) == 1 and field in errors[0]
 
 
-def test_flap_moment_of_modal_coordinates_is_the_curvature_method(atr):
+def test_flap_moment_of_modal_coordinates_is_the_curvature_method(atr_trim):
     """The flap moment the sweeps report (control/ibc._flap_moment, from modal coordinates at
     any station) equals the curvature-method moment of the blade loads (response/loads.py,
     M = K22 kappa_f + K25 tau, kappa_f = w'' cos theta_1 - v'' sin theta_1) at their stations."""
     from activerotor.control.ibc import _flap_moment
     from activerotor.response.loads import smoothed_response
-    from activerotor.trim.elastic import trim
-    resp = trim(atr).response
+    resp = atr_trim.response
     L = resp.loads
     p = smoothed_response(resp.solution, L.psi, 12)[0]
     for j in (3, 5, 11):
@@ -257,7 +269,7 @@ def _trig_interp(y, psi, at):
     return out
 
 
-def test_4p_hub_shears_from_the_blade_root_loads(atr):
+def test_4p_hub_shears_from_the_blade_root_loads(atr, atr_trim, sweep_1000):
     """The N_b/rev hub shears the sweep reports, recomputed here from the blade's root shears:
     the four blades at psi + 2 pi k / 4 (trigonometric interpolation written in the test),
     rotated into the test stand's frame -- forward (longitudinal, + aft) F_X = sum(F_r cos psi_k
@@ -269,8 +281,9 @@ def test_4p_hub_shears_from_the_blade_root_loads(atr):
     C_T rho pi R^2 (Omega R)^2 = 991 N.  Baseline and 3P/1000 V actuation at phase 0."""
     from activerotor.trim.elastic import TrimStart
     from activerotor.trim.elastic import trim
-    sweep = ibc_sweep(atr, 3, 1000.0, 1)
-    base = trim(atr)
+    sweep = sweep_1000                        # phase 0 of the 0/180 deg sweep
+    assert sweep.points[0].phase_deg == 0.0
+    base = atr_trim
     act = trim(atr, mode="none", start=TrimStart.of(base),
                guess=ibc_controls(base.controls, 4, 3, 1000.0, 0.0))
     r = atr.rotor

@@ -40,6 +40,7 @@ def test_row_verdicts(reproduce):
     assert rows["dual1.vibration_index.index.flapped"].counterpart is None
 
 
+@pytest.mark.slow      # a study: the quick subset of reproduce.py recomputed (~15 s quiet)
 def test_reproduction_table_quick_rows_do_not_drift(reproduce):
     text = (ROOT / "docs" / "reproduction.md").read_text()
     assert text.startswith(reproduce.HEADER)

@@ -303,6 +303,9 @@ def ibc_sweep(case: Case, harmonic: int, voltage: float, phases: int = 12,
     if method == "march":
         dwell = schedule or SineDwell()
         mopts = march_options or MarchOptions(steps_per_rev=72, loads_every=2)
+        if mopts.loads_every < 1 or mopts.steps_per_rev % mopts.loads_every:   # before the trim
+            raise InputError("march.loads_every", mopts.loads_every,
+                             f"a divisor of steps_per_rev = {mopts.steps_per_rev}")
     base = trim(case, mu, inflow)
     if method == "march":
         return _march_sweep(case, base, int(harmonic), float(voltage), int(phases), mu,
@@ -342,9 +345,6 @@ def _march_sweep(case: Case, base, harmonic: int, voltage: float, phases: int, m
     import time
     from activerotor.response.march import march
     t_begin = time.perf_counter()
-    if mopts.loads_every < 1 or mopts.steps_per_rev % mopts.loads_every:
-        raise InputError("march.loads_every", mopts.loads_every,
-                         f"a divisor of steps_per_rev = {mopts.steps_per_rev}")
     omega = float(case.rotor.omega_rad_s)
     nb = case.rotor.blades
     sc = Scales.from_case(case)
