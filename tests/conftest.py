@@ -24,6 +24,18 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
 
+def study_module(name: str):
+    """The shipped study script examples/studies/<name>.py imported as a module (a generator
+    for a module fixture: the scripts' directory is on sys.path while the fixture lives)."""
+    import importlib
+    studies = str(EXAMPLES / "studies")
+    sys.path.insert(0, studies)
+    try:
+        yield importlib.import_module(name)
+    finally:
+        sys.path.remove(studies)
+
+
 def example_dict(name: str) -> dict:
     return yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
 

@@ -6,22 +6,15 @@ from __future__ import annotations
 
 import importlib
 import math
-import sys
 
 import pytest
 
-from conftest import ROOT
-
-STUDIES = ROOT / "examples" / "studies"
+from conftest import ROOT, study_module
 
 
 @pytest.fixture(scope="module")
 def reproduce():
-    sys.path.insert(0, str(STUDIES))
-    try:
-        yield importlib.import_module("reproduce")
-    finally:
-        sys.path.remove(str(STUDIES))
+    yield from study_module("reproduce")
 
 
 def test_row_verdicts(reproduce):

@@ -4,23 +4,14 @@ workers), every study by ``python examples/studies/check_regenerated.py``."""
 
 from __future__ import annotations
 
-import importlib
-import sys
-
 import pytest
 
-from conftest import ROOT
-
-STUDIES = ROOT / "examples" / "studies"
+from conftest import ROOT, study_module
 
 
 @pytest.fixture(scope="module")
 def check():
-    sys.path.insert(0, str(STUDIES))
-    try:
-        yield importlib.import_module("check_regenerated")
-    finally:
-        sys.path.remove(str(STUDIES))
+    yield from study_module("check_regenerated")
 
 
 def test_only_the_wall_times_are_masked(check):
