@@ -143,10 +143,13 @@ def test_march_stays_on_the_periodic_solution(hingeless):
     """Started from the converged periodic response, one revolution of marching reproduces it:
     modal coordinates of every blade within 0.5 % of their range (0.27 % measured at 144
     steps/rev, mostly the periodic time-FE interpolation of the small modes), steady hub loads
-    within 0.1 %, the 4/rev vertical and in-plane hub shears within 2 % (144 steps/rev)."""
+    within 0.1 %, the 4/rev vertical and in-plane hub shears within 2 % (144 steps/rev; the
+    loads at every second step: 72 samples a revolution resolve the harmonics compared here, and
+    the loads are half of the march's cost)."""
     case, tr = hingeless
     resp = tr.response
-    res = march(resp.model, resp, 1.0, options=MarchOptions(steps_per_rev=144, loads_every=1))
+    res = march(resp.model, resp, 1.0, options=MarchOptions(steps_per_rev=144, loads_every=2))
+    assert len(res.psi_loads) == 73
     nb = resp.model.rotor.n_blades
     scale = np.max(np.abs(resp.solution.q), axis=0)
     for k in range(nb):
