@@ -55,9 +55,9 @@ def trim_dataset(result, n_harmonics: int = 12, case=None) -> xr.Dataset:
         data_vars={
             "controls": ("control", np.array(list(controls.values())),
                          {"units": "deg"}),
-            "tip_lag": ("psi", L.tip[:, 0], _nd("by R", long_name="tip lag deflection v/R")),
-            "tip_flap": ("psi", L.tip[:, 1], _nd("by R", long_name="tip flap deflection w/R")),
-            "tip_twist": ("psi", np.degrees(L.tip[:, 2]), {"long_name": "tip elastic twist",
+            "tip_lag": ("psi", L.tip_lag, _nd("by R", long_name="tip lag deflection v/R")),
+            "tip_flap": ("psi", L.tip_flap, _nd("by R", long_name="tip flap deflection w/R")),
+            "tip_twist": ("psi", np.degrees(L.tip_twist), {"long_name": "tip elastic twist",
                                                            "units": "deg"}),
             "root_loads": (("psi", "component"), L.root,
                            {**_LOADS_ND,
