@@ -6,22 +6,15 @@ from __future__ import annotations
 
 import importlib
 import math
-import sys
 
 import pytest
 
-from conftest import ROOT
-
-STUDIES = ROOT / "examples" / "studies"
+from conftest import ROOT, study_module
 
 
 @pytest.fixture(scope="module")
 def reproduce():
-    sys.path.insert(0, str(STUDIES))
-    try:
-        yield importlib.import_module("reproduce")
-    finally:
-        sys.path.remove(str(STUDIES))
+    yield from study_module("reproduce")
 
 
 def test_row_verdicts(reproduce):
@@ -40,6 +33,7 @@ def test_row_verdicts(reproduce):
     assert rows["dual1.vibration_index.index.flapped"].counterpart is None
 
 
+@pytest.mark.slow      # a study: the quick subset of reproduce.py recomputed (~15 s quiet)
 def test_reproduction_table_quick_rows_do_not_drift(reproduce):
     text = (ROOT / "docs" / "reproduction.md").read_text()
     assert text.startswith(reproduce.HEADER)
