@@ -232,7 +232,7 @@ class Modes:
     (``lambda = sigma + i omega``; sigma = 0 to round-off for the conservative gyroscopic
     system); ``shapes`` (count, n_nodes, 6) complex nodal (dx, dtheta) of each mode, normalised to
     a unit largest component; ``static`` the state they linearise about; ``matrices`` (M, G, K)
-    on the free degrees of freedom (the root node clamped)."""
+    on the free degrees of freedom (the root node clamped but for ``root_release``)."""
 
     frequencies: NDArray
     eigenvalues: NDArray
@@ -283,15 +283,25 @@ class ExactBeam:
                  frame: Callable[[NDArray], NDArray], curvature: Callable[[NDArray], NDArray],
                  stiffness: ArrayLike | Callable[[float], ArrayLike],
                  mass: ArrayLike | Callable[[float], ArrayLike] | None = None,
-                 elements: int = 8, order: int = 5) -> None:
+                 elements: int = 8, order: int = 5, root_release: Sequence[int] = ()) -> None:
         """``position(s)`` (n, 3), ``frame(s)`` (n, 3, 3) and ``curvature(s)`` (n, 3, material
-        ``axial(R0^T R0')``) describe the reference line, s the reference arc length."""
+        ``axial(R0^T R0')``) describe the reference line, s the reference arc length.
+        ``root_release`` lists the root-node degrees of freedom left free (0-2 translations,
+        3-5 rotations about the global x, y, z axes): ``(4, 5)`` are a flap hinge about y and
+        a lag hinge about z at the root of a blade along +x (hinges about fixed hub axes;
+        a small-rotation hinge -- two released rotations compose as rotation increments, not
+        as a Cardan joint).  Default: clamped."""
         if not (np.isfinite(length) and length > 0):
             raise InputError("length", length, "a finite length > 0")
         if int(elements) != elements or elements < 1:
             raise InputError("elements", elements, "an integer >= 1")
         if int(order) != order or order < 1:
             raise InputError("order", order, "an integer >= 1")
+        release = sorted({int(k) for k in root_release})
+        if any(k < 0 or k > 5 for k in release) or len(release) != len(tuple(root_release)):
+            raise InputError("root_release", tuple(root_release),
+                             "distinct root-node dof indices 0-5 (3-5: rotations about x, y, z)")
+        self.root_release = tuple(release)
         self.length = float(length)
         self.elements = int(elements)
         self.order = int(order)
@@ -309,6 +319,9 @@ class ExactBeam:
                                       [[self.length]]], axis=None)
         self.gauss_s = starts[:, None] + (xi_g[None, :] + 1) * self._jac     # (E, G)
         self.n_nodes = ne * p + 1
+        #: free entries of the flattened nodal (n_nodes * 6) dof vector: the released root dofs
+        #: and every dof of the other nodes
+        self._free = np.concatenate([np.asarray(release, int), np.arange(6, 6 * self.n_nodes)])
         self._conn = np.arange(ne)[:, None] * p + np.arange(p + 1)[None, :]   # (E, p+1)
         gs = self.gauss_s.ravel()
         self._X0 = np.asarray(position(self.node_s), float).reshape(-1, 3)
@@ -328,6 +341,12 @@ class ExactBeam:
             if np.any(self._m <= 0):
                 raise InputError("mass", "M[0, 0] <= 0", "a section mass per unit length > 0")
             mxi = Mq[..., 3:, :3]
+            scale = np.abs(Mq).max()
+            if (not np.allclose(Mq[..., :3, :3], self._m[..., None, None] * np.eye(3),
+                                atol=1e-12 * scale)
+                    or not np.allclose(mxi, -np.swapaxes(mxi, -1, -2), atol=1e-12 * scale)):
+                raise InputError("mass", "not [[m I, -m xi~], [m xi~, J]]", "a rigid-section "
+                                 "mass matrix: m I translational block, m xi~ skew coupling")
             self._xi = np.stack([mxi[..., 2, 1], mxi[..., 0, 2], mxi[..., 1, 0]], -1) \
                 / self._m[..., None]
             self._J = Mq[..., 3:, 3:]
@@ -337,12 +356,14 @@ class ExactBeam:
     def straight(cls, length: float, stiffness: Any, mass: Any = None, elements: int = 8,
                  order: int = 5, twist_rate: float = 0.0,
                  root: Sequence[float] = (0.0, 0.0, 0.0),
-                 direction: Sequence[float] = (1.0, 0.0, 0.0)) -> ExactBeam:
+                 direction: Sequence[float] = (1.0, 0.0, 0.0),
+                 root_release: Sequence[int] = (), pitch: float = 0.0) -> ExactBeam:
         """Straight beam from ``root`` along ``direction`` (default +x, clamped at x = 0).
 
         The section frame at the root has e1 along ``direction`` and, for the default direction,
-        e2 = +y, e3 = +z; ``twist_rate`` (rad per unit length) twists it about e1 (initially
-        twisted beam, reference curvature ``kappa0 = (twist_rate, 0, 0)``)."""
+        e2 = +y, e3 = +z; it is turned by ``pitch`` (rad) about e1 at the root and twisted at
+        ``twist_rate`` (rad per unit length) about e1 (initially twisted beam, reference
+        curvature ``kappa0 = (twist_rate, 0, 0)``): the section angle is pitch + twist_rate s."""
         d = np.asarray(direction, float)
         if d.shape != (3,) or not np.linalg.norm(d) > 0:
             raise InputError("direction", direction, "a non-zero 3-vector")
@@ -358,12 +379,13 @@ class ExactBeam:
             return r0[None, :] + np.asarray(s)[:, None] * d[None, :]
 
         def frame(s: NDArray) -> NDArray:
-            return base[None] @ _rot_x(tw * np.asarray(s, float))
+            return base[None] @ _rot_x(float(pitch) + tw * np.asarray(s, float))
 
         def curvature(s: NDArray) -> NDArray:
             return np.tile([tw, 0.0, 0.0], (len(s), 1))
 
-        return cls(length, position, frame, curvature, stiffness, mass, elements, order)
+        return cls(length, position, frame, curvature, stiffness, mass, elements, order,
+                   root_release)
 
     @classmethod
     def arc(cls, radius: float, angle_deg: float, stiffness: Any, mass: Any = None,
@@ -407,9 +429,15 @@ class ExactBeam:
                       self._k0.copy())
 
     @property
+    def free_dofs(self) -> NDArray:
+        """Indices of the free dofs in the flattened nodal (n_nodes * 6) vector: the order of
+        the rows of :attr:`Modes.matrices` (root-node releases first)."""
+        return self._free.copy()
+
+    @property
     def n_dof(self) -> int:
-        """Free degrees of freedom (6 per node, root node clamped)."""
-        return 6 * (self.n_nodes - 1)
+        """Free degrees of freedom (6 per node, the root node's clamped except ``root_release``)."""
+        return len(self._free)
 
     # ---------------------------------------------------------------- residual
     def _element_residual(self, st: _State, d: NDArray, omega: float,
@@ -602,10 +630,10 @@ class ExactBeam:
     def _auto_steps(self, st: _State, loads: dict, omega: float) -> int:
         """Load steps from the linear solution: about one per 0.5 rad of largest rotation."""
         K = self._jacobians(st, 1.0, {"dead": loads["dead"], "follower": np.zeros(6)},
-                            omega)[6:, 6:]
-        r = self._residual(st, 1.0, loads, omega)[1:].ravel()
+                            omega)[np.ix_(self._free, self._free)]
+        r = self._residual(st, 1.0, loads, omega).ravel()[self._free]
         try:
-            lin = np.linalg.solve(K, -r).reshape(-1, 6)
+            lin = self._expand(np.linalg.solve(K, -r))
         except np.linalg.LinAlgError:
             return 20
         rot = float(np.abs(lin[:, 3:]).max(initial=0.0))
@@ -619,20 +647,19 @@ class ExactBeam:
                    1e-300)
         r0 = -1.0
         for _ in range(max_iter):
-            r = self._residual(st, lam, loads, omega)[1:].ravel()
+            r = self._residual(st, lam, loads, omega).ravel()[self._free]
             rn = float(np.linalg.norm(r))
             history.append(rn)
             if not np.isfinite(rn):
                 return False
             if r0 < 0.0:
                 r0 = max(rn, fref)
-            K = self._jacobians(st, lam, loads, omega)[6:, 6:]
+            K = self._jacobians(st, lam, loads, omega)[np.ix_(self._free, self._free)]
             try:
                 du = np.linalg.solve(K, -r)
             except np.linalg.LinAlgError:
                 return False
-            delta = np.zeros((self.n_nodes, 6))
-            delta[1:] = du.reshape(-1, 6)
+            delta = self._expand(du)
             if np.abs(delta[:, 3:]).max() > 1.0:      # an increment of a radian: step too big
                 return False
             self._update(st, delta)
@@ -641,6 +668,12 @@ class ExactBeam:
             if rn <= tol * r0 or small:
                 return True
         return False
+
+    def _expand(self, q: NDArray) -> NDArray:
+        """Nodal array (n_nodes, 6) of the free-dof vector ``q`` (the fixed root dofs zero)."""
+        out = np.zeros(6 * self.n_nodes, dtype=q.dtype)
+        out[self._free] = q
+        return out.reshape(self.n_nodes, 6)
 
     def _section_loads(self, st: _State) -> NDArray:
         """Material section loads (N1, N2, N3, M1, M2, M3) at the Gauss points of ``st``."""
@@ -668,9 +701,10 @@ class ExactBeam:
             sol = StaticSolution(st.X[-1].copy(), np.eye(3), st.X.copy(), st.Rn.copy(),
                                  self.node_s, self.gauss_s, self._section_loads(st), 0, [], st)
         loads = {"dead": np.zeros(6), "follower": np.zeros(6)}
-        K = self._jacobians(st, 1.0, loads, omega, "d")[6:, 6:]
-        G = self._jacobians(st, 1.0, loads, omega, "v")[6:, 6:]
-        M = self._jacobians(st, 1.0, loads, omega, "a")[6:, 6:]
+        free = np.ix_(self._free, self._free)
+        K = self._jacobians(st, 1.0, loads, omega, "d")[free]
+        G = self._jacobians(st, 1.0, loads, omega, "v")[free]
+        M = self._jacobians(st, 1.0, loads, omega, "a")[free]
         n = K.shape[0]
         Minv_K = np.linalg.solve(M, K)
         Minv_G = np.linalg.solve(M, G)
@@ -683,7 +717,7 @@ class ExactBeam:
         shapes = np.zeros((len(lam), self.n_nodes, 6), complex)
         for k in range(len(lam)):
             q = vec[:, k] / vec[np.argmax(np.abs(vec[:, k])), k]
-            shapes[k, 1:] = q.reshape(-1, 6)
+            shapes[k] = self._expand(q)
         return Modes(lam.imag.copy(), lam, shapes, sol, (M, G, K))
 
     # ---------------------------------------------------------------- nonlinear dynamics
@@ -786,6 +820,9 @@ class ExactBeam:
         if np.any(np.abs(self._xi) > 0):
             raise InputError("mass", "mass-centre offset", "no offset for free_vibration "
                              "(the lumped nodal inertia has none)")
+        if self.root_release:
+            raise InputError("root_release", self.root_release, "() (clamped) for "
+                             "free_vibration (its lumped march clamps the root node)")
         if scheme not in ("preserving", "decaying"):
             raise InputError("scheme", scheme, "'preserving' or 'decaying'")
         h = float(dt)
