@@ -83,6 +83,41 @@ class HingelessHub(_Model):
 Hub = Annotated[Union[ArticulatedHub, HingelessHub], Field(discriminator="type")]
 
 
+class PitchLink(_Model):
+    """Pitch link between the pitch horn and a rigid swashplate (docs/structure.md, "Pitch
+    link"), nondimensional: ``stiffness`` the link's axial stiffness by m0 Omega^2 R (N/m over
+    m0 Omega^2 R; omitted: rigid), ``horn_arm`` the chordwise distance by R of the link's horn
+    attachment from the feathering axis (> 0 toward the leading edge), ``horn_offset`` its
+    radial distance by R outboard of the flap hinge.  The pitch-flap coupling it produces is
+    K_p = horn_offset / horn_arm (flap up, leading edge down for K_p > 0); the root torsion
+    spring of an elastic link is stiffness * horn_arm^2."""
+
+    stiffness: float | None = Field(default=None, gt=0.0, le=1e9)
+    horn_arm: float = Field(ge=-0.5, le=0.5)
+    horn_offset: float = Field(default=0.0, ge=-0.5, le=0.5)
+
+    @model_validator(mode="after")
+    def _check_arm(self) -> "PitchLink":
+        if self.horn_arm == 0.0:
+            raise _allowed("rotor.pitch_link.horn_arm", 0.0,
+                           "a non-zero chordwise arm (fraction of R; > 0 toward the leading edge)")
+        kp = self.horn_offset / self.horn_arm
+        if abs(kp) > 2.0:
+            raise _allowed("rotor.pitch_link.horn_offset", self.horn_offset,
+                           f"|horn_offset / horn_arm| <= 2 (pitch-flap coupling; here {kp:.3g})")
+        return self
+
+    @property
+    def pitch_flap(self) -> float:
+        """K_p = tan(delta_3) = horn_offset / horn_arm."""
+        return self.horn_offset / self.horn_arm
+
+    @property
+    def torsion_spring(self) -> float | None:
+        """The root torsion spring k a^2 (by m0 Omega^2 R^3 per rad), None for a rigid link."""
+        return None if self.stiffness is None else self.stiffness * self.horn_arm ** 2
+
+
 class Rotor(_Model):
     blades: int = Field(ge=1, le=12)
     radius_m: float = Field(ge=limits.RADIUS_M[0], le=limits.RADIUS_M[1])
@@ -91,6 +126,8 @@ class Rotor(_Model):
     pitch_link_stiffness: float | None = Field(
         default=None, gt=0.0, le=1e6,
         description="root torsion spring, nondimensional by m0 Omega^2 R^3 per rad; None = rigid")
+    #: pitch link with its geometry (replaces pitch_link_stiffness / hub.pitch_flap_coupling)
+    pitch_link: PitchLink | None = None
     precone_deg: float = Field(default=0.0, ge=-10.0, le=10.0)
     twist_deg: float = Field(default=0.0, ge=-45.0, le=45.0)
     chord_over_R: float = Field(gt=0.0, lt=0.5)
@@ -105,6 +142,15 @@ class Rotor(_Model):
         if kp and self.pitch_link_stiffness is not None:
             raise _allowed("hub.pitch_flap_coupling", kp, "0 with a flexible pitch link "
                            "(rotor.pitch_link_stiffness); the coupling needs a rigid link")
+        link = self.pitch_link
+        if link is not None:
+            if kp or self.pitch_link_stiffness is not None:
+                raise _allowed("rotor.pitch_link", "with hub.pitch_flap_coupling or "
+                               "pitch_link_stiffness", "one description of the pitch link: "
+                               "rotor.pitch_link alone (its geometry gives the coupling)")
+            if link.horn_offset and not isinstance(self.hub, ArticulatedHub):
+                raise _allowed("rotor.pitch_link.horn_offset", link.horn_offset,
+                               "0 for a hingeless hub (no flap hinge to couple)")
         return self
 
     @model_validator(mode="after")

@@ -99,6 +99,10 @@ def trim_dataset(result, n_harmonics: int = 12, case=None) -> xr.Dataset:
                                        "aerodynamic), trailing edge down positive"))
         ds["flap_hinge_moment_aero"] = (("psi", "flap"), L.flap_hinge_moment_aero,
                                         _nd(_MOMENT_ND))
+    if L.pitch_link_force is not None:
+        ds["pitch_link_force"] = ("psi", L.pitch_link_force,
+                                  _nd("Table 2.1 (m0 Omega^2 R^2)", long_name="pitch-link "
+                                      "axial load, tension positive"))
     if hasattr(resp.inflow, "solution"):          # free wake: geometry, inflow, miss distance
         from activerotor.inflow.free_wake_output import wake_variables
         wv, wc = wake_variables(resp.inflow)
@@ -151,6 +155,11 @@ def _add_si(ds: xr.Dataset, result, case) -> None:
         si[f"{name}_moment_N_m"] = ((dim0, "moment"), x[:, 3:],
                                     {**base, "units": "N m",
                                      "description": src.replace("R^2", "R^3")})
+    if "pitch_link_force" in ds:
+        si["pitch_link_force_N"] = ("psi", ds["pitch_link_force"].values * sc.force,
+                                    {"long_name": "pitch-link axial load, tension positive",
+                                     "units": "N",
+                                     "description": "pitch_link_force times m0 Omega^2 R^2"})
     for name in ("flap_moment", "lag_moment", "torsion_moment", "flap_moment_force_summation",
                  "lag_moment_force_summation"):
         v = ds[name]

@@ -60,6 +60,14 @@ class BladeLoads:
     flap_hinge_moment: NDArray | None = None       # (n_psi, n_flaps) TE-down positive
     flap_hinge_moment_aero: NDArray | None = None  # its aerodynamic part
     flap_deflection: NDArray | None = None         # (n_psi, n_flaps) rad, TE down positive
+    #: (n_psi,) pitch-link axial load, tension positive (m0 Omega^2 R^2), from the torsion
+    #: balance about the feathering axis, F = T / a (force summation; docs/structure.md,
+    #: "Pitch link")
+    pitch_link_force: NDArray | None = None
+    #: (n_psi,) elastic link: a F_stretch - T with the link's own force F_stretch = K_theta
+    #: (phi + K_p beta) / a (m0 Omega^2 R^3), a modal-truncation diagnostic like
+    #: ``hinge_residual``
+    pitch_link_residual: NDArray | None = None
     x: NDArray | None = None               # quadrature points of the section loads
     weights: NDArray | None = None         # and their weights
     _spanwise: Callable[[], dict[str, NDArray]] | None = field(default=None, repr=False,
@@ -191,6 +199,7 @@ def blade_loads(ffm: ForwardFlightModel, solution, op: OperatingPoint, n_psi: in
     rv[..., 0] = ffm.x[None, :]
     root_v = np.concatenate([force, moments_about(-1.0, rv, f, mom_v, ffm.w, ffm.x)], axis=1)
     hinge_residual = _hinge_moment_residual(ffm, root_v, p, pd)
+    link_force, link_residual = _pitch_link(ffm, p, rs, f, mom)
     model = ffm.model
     st = np.linspace(model.nodes[0], 1.0, 21) if stations is None else np.asarray(stations, float)
 
@@ -229,7 +238,36 @@ def blade_loads(ffm: ForwardFlightModel, solution, op: OperatingPoint, n_psi: in
                       flap_hinge_moment=sl.diagnostics.get("flap_hinge_moment"),
                       flap_hinge_moment_aero=sl.diagnostics.get("flap_hinge_moment_aero"),
                       flap_deflection=sl.diagnostics.get("flap_deflection"),
+                      pitch_link_force=link_force, pitch_link_residual=link_residual,
                       _spanwise=spanwise)
+
+
+def _pitch_link(ffm: ForwardFlightModel, p: NDArray, rs: NDArray, f: NDArray, mom: NDArray
+                ) -> tuple[NDArray | None, NDArray | None]:
+    """Pitch-link axial load (tension positive) and, for an elastic link, its torsion-balance
+    residual (docs/structure.md, "Pitch link").  The link acts on the horn at the chordwise
+    arm a with the force -F e_z, i.e. the moment -a F about the feathering axis (the blade's
+    tangent e1 at the root); the blade's loads outboard of the root have the moment T about
+    that axis, so the blade is in torsion balance when a F = T: F = T / a, by force summation
+    as the hub loads.  The elastic link's own force is its stretch times its stiffness,
+    K_theta (phi + K_p w') / a at the root (the link energy 1/2 K_theta (phi + K_p w')^2 with
+    K_theta = k a^2); of a stiff link, that small stretch of the modal solution converges
+    slowly with the torsion modes (as the curvature method's moments), so it gives only the
+    residual."""
+    r = ffm.model.root
+    if r.link_arm is None:
+        return None, None
+    x0 = np.array([r.x_root])
+    F0 = ffm.fields(p, ffm.model.fields_at(ffm.phi_full, x0))[:, 0]
+    point = np.stack([np.full(len(p), r.x_root), F0[:, V], F0[:, W]], axis=-1)
+    M = moments_about(r.x_root - 1e-12, rs, f, mom, ffm.w, ffm.x, point)
+    tangent = np.stack([np.ones(len(p)), F0[:, V1], F0[:, W1]], axis=-1)
+    tangent /= np.linalg.norm(tangent, axis=-1, keepdims=True)
+    torsion = np.einsum("ti,ti->t", M, tangent)
+    force = torsion / r.link_arm
+    if r.pitch_spring is None:
+        return force, None
+    return force, r.pitch_spring * (F0[:, P] + r.pitch_flap * F0[:, W1]) - torsion
 
 
 def _hinge_moment_residual(ffm: ForwardFlightModel, root: NDArray, p: NDArray,

@@ -58,8 +58,11 @@ class RootConditions:
     constraint is  w(x_root) = (x_root - flap_hinge) w'(x_root)  (and likewise for v); springs act
     on the hinge rotations w'(x_root), v'(x_root).  Torsion is clamped unless ``pitch_spring`` is
     given (root torsion spring from pitch-link flexibility); with a ``pitch_flap`` coupling
-    K_p the root twist follows the flap hinge, phi(x_root) = -K_p w'(x_root) (a rigid
-    feathering rotation, no strain energy).  Springs are nondimensional by
+    K_p and a rigid link the root twist follows the flap hinge, phi(x_root) = -K_p w'(x_root)
+    (a rigid feathering rotation, no strain energy); with an elastic link (``pitch_spring``
+    K_theta = k a^2 and ``pitch_flap`` K_p = d/a, docs/structure.md "Pitch link") the link's
+    energy is 1/2 K_theta (phi(x_root) + K_p w'(x_root))^2 and its axial load (tension
+    positive) K_theta (phi + K_p w') / a, ``link_arm`` = a.  Springs are nondimensional by
     m0 Omega^2 R^3 per radian, dampers by m0 Omega R^3.
     """
 
@@ -73,18 +76,24 @@ class RootConditions:
     lag_damper: float = 0.0
     pitch_spring: float | None = None
     pitch_flap: float = 0.0
+    link_arm: float | None = None
 
     @classmethod
     def from_case(cls, case: Case) -> "RootConditions":
         hub = case.rotor.hub
         ps = case.rotor.pitch_link_stiffness
+        link = case.rotor.pitch_link
+        arm = None
+        kp = 0.0 if hub.type == "hingeless" else hub.pitch_flap_coupling
+        if link is not None:
+            ps, kp, arm = link.torsion_spring, link.pitch_flap, link.horn_arm
         if hub.type == "hingeless":
-            return cls("hingeless", hub.offset, pitch_spring=ps)
+            return cls("hingeless", hub.offset, pitch_spring=ps, link_arm=arm)
         lag = hub.offset if hub.lag_hinge_offset is None else hub.lag_hinge_offset
         return cls("articulated", hub.root, flap_hinge=hub.offset, lag_hinge=lag,
                    flap_spring=hub.flap_spring, lag_spring=hub.lag_spring,
                    flap_damper=hub.flap_damper, lag_damper=hub.lag_damper, pitch_spring=ps,
-                   pitch_flap=hub.pitch_flap_coupling)
+                   pitch_flap=kp, link_arm=arm)
 
 
 @dataclass(frozen=True)
@@ -393,7 +402,11 @@ class BladeModel:
             K_link[ws, ws] += t_root * (r.x_root - r.flap_hinge)
             K_link[vs, vs] += t_root * (r.x_root - r.lag_hinge)
         if r.pitch_spring is not None:
-            K_spring[p0, p0] += r.pitch_spring
+            # 1/2 K_theta (phi + K_p w')^2 at the root: the elastic pitch link (K_p = 0: a
+            # torsion spring)
+            link = np.zeros(n)
+            link[p0], link[ws] = 1.0, r.pitch_flap
+            K_spring += r.pitch_spring * np.outer(link, link)
         return K_spring, K_link, C
 
     def matrices(self, theta_75: float = 0.0) -> Matrices:
