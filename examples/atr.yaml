@@ -32,8 +32,15 @@ rotor:
   radius_m: 1.397            # 55 in [L]
   tip_speed_m_s: 100.58      # 687.5 rpm [L] x 1.397 m
   # fully articulated [P] abstract, [CSH]; coincident flap/lag hinges at 3 in [A] (ARES test
-  # stand); pitch-flap coupling 0.5 of the test stand [P] Sec. 4.1 (flap up, leading edge down)
-  hub: {type: articulated, offset: 0.0545, pitch_flap_coupling: 0.5}
+  # stand)
+  hub: {type: articulated, offset: 0.0545}
+  # the test stand's pitch link [P] Sec. 4.1 (Fig. 8: an elastic member whose stiffness stands
+  # for the whole control system; pitch-flap coupling 0.5, flap up / leading edge down),
+  # docs/structure.md "Pitch link".  Its geometry and stiffness are not given: a leading-edge
+  # horn of 1 in (horn_arm 0.0254 m / R) [A] with the link outboard of the flap hinge by half
+  # of it (horn_offset, K_p = d/a = 0.5 [P]); stiffness [A] 110 m0 Omega^2 R (5.7e5 N/m): a
+  # root torsion spring k a^2 = 0.0364 m0 Omega^2 R^3 (365 N m/rad), 10 GJ / blade length
+  pitch_link: {stiffness: 110.0, horn_arm: 0.018182, horn_offset: 0.009091}
   precone_deg: 0.0           # [A]
   twist_deg: -10.0           # linear, root to tip [L]
   chord_over_R: 0.077094     # 4.24 in [L] / 55 in [L] = 0.1077 m / 1.397 m
@@ -255,7 +262,8 @@ flight:
   mu: 0.140
   CT: 0.0066
   density_kg_m3: 2.42        # heavy gas (R-134a) test medium [L] (0.0047 slug/ft^3)
-  inflow: drees
+  # Peters-He finite-state inflow, the paper's model [P] Sec. 3.1 (states: analysis.peters_he)
+  inflow: peters-he
   trim: wind-tunnel
   controls_deg: {theta_75: 6.0, alpha_s: 1.0}
 analysis:

@@ -37,7 +37,11 @@ def test_ibc_inputs_are_equation_8():
 
 @pytest.fixture(scope="module")
 def atr():
-    return load_case(EXAMPLES / "atr.yaml")
+    """examples/atr.yaml on Drees inflow: these tests are of the sweep's bookkeeping and of
+    the actuation, not of the inflow (the case's default Peters-He is studied in
+    docs/studies/atr_table1.md and tested in test_open_loop_state_with_finite_state_inflow_*)."""
+    case = load_case(EXAMPLES / "atr.yaml")
+    return case.model_copy(update={"flight": case.flight.model_copy(update={"inflow": "drees"})})
 
 
 def test_ibc_sweep_scales_with_voltage_and_small_voltage_is_the_baseline(atr):
@@ -57,7 +61,7 @@ def test_ibc_sweep_scales_with_voltage_and_small_voltage_is_the_baseline(atr):
 
 def test_ibc_cli(capsys, tmp_path):
     out = tmp_path / "ibc"
-    code = main(["ibc", str(EXAMPLES / "atr.yaml"), "--harmonic", "4", "--voltage", "750",
+    code = main(["ibc", str(EXAMPLES / "atr.yaml"), "--inflow", "drees", "--harmonic", "4", "--voltage", "750",
                  "--phases", "3", "--json", "--out", str(out)])
     d = json.loads(capsys.readouterr().out)
     assert code == 0
@@ -75,7 +79,7 @@ def test_ibc_cli(capsys, tmp_path):
     (["--harmonic", "3", "--voltage", "1000", "--phases", "0"], "--phases"),
 ])
 def test_ibc_bad_input(capsys, args, field):
-    code = main(["ibc", str(EXAMPLES / "atr.yaml"), *args])
+    code = main(["ibc", str(EXAMPLES / "atr.yaml"), "--inflow", "drees", *args])
     err = capsys.readouterr().err
     errors = [line for line in err.splitlines() if not line.startswith("activerotor: warning")]
     assert code == 2 and len(errors) == 1 and field in errors[0]
@@ -200,7 +204,7 @@ def test_ibc_cli_march(capsys, tmp_path):
     import time
     out = tmp_path / "ibcm"
     t0 = time.perf_counter()
-    code = main(["ibc", str(EXAMPLES / "atr.yaml"), "--harmonic", "3", "--voltage", "1000",
+    code = main(["ibc", str(EXAMPLES / "atr.yaml"), "--inflow", "drees", "--harmonic", "3", "--voltage", "1000",
                  "--phases", "2", "--method", "march", "--settle", "0.1", "--on", "0.1",
                  "--off", "0.02", "--baseline-window", "0.1", "--steps-per-rev", "36",
                  "--json", "--out", str(out)])
@@ -222,7 +226,7 @@ def test_ibc_cli_march(capsys, tmp_path):
     (["--method", "march", "--settle", "1", "--baseline-window", "2"], "--baseline-window"),
 ])
 def test_ibc_march_bad_input(capsys, args, field):
-    code = main(["ibc", str(EXAMPLES / "atr.yaml"), "--harmonic", "3", "--voltage", "1000",
+    code = main(["ibc", str(EXAMPLES / "atr.yaml"), "--inflow", "drees", "--harmonic", "3", "--voltage", "1000",
                  *args])
     err = capsys.readouterr().err
     errors = [line for line in err.splitlines() if not line.startswith("activerotor: warning")]

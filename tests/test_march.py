@@ -309,6 +309,7 @@ def test_per_blade_twist_inputs_act_on_their_own_blade():
     from activerotor.response.march import BladeRowsOperatingPoint
     from activerotor.response.twist import TwistSectionModel
     case = activerotor.load_case(EXAMPLES / "atr.yaml")
+    case = case.model_copy(update={"flight": case.flight.model_copy(update={"inflow": "drees"})})
     from activerotor.trim.elastic import trim
     base = trim(case)
     resp = base.response

@@ -33,8 +33,8 @@ COMMANDS = {
     "sweep": ["sweep", HINGELESS, "--param", "flight.mu=0.1,0.2", "--block", "1", "--out",
               "{out}"],
     "control": ["control", HINGELESS, "--harmonics", "4", "--max-deg", "2", "--out", "{out}"],
-    "ibc": ["ibc", ATR, "--harmonic", "3", "--voltage", "500", "--phases", "4", "--out",
-            "{out}"],
+    "ibc": ["ibc", ATR, "--inflow", "drees", "--harmonic", "3", "--voltage", "500", "--phases",
+            "4", "--out", "{out}"],
     "design": ["design", HINGELESS, "--maxiter", "1", "--segments", "2"],  # no --out
 }
 DEADLINE_S = 300.0      # for the held run to start its two workers (a loaded 2-core box)
