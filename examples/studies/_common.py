@@ -19,6 +19,32 @@ from activerotor.control import (Channel, ControlSettings, multicyclic_control, 
 DOCS = ROOT / "docs"
 
 
+def atr_variant(case, label: str, link: bool = True, diag: bool = False, cg25: bool = False,
+                link_scale: float = 1.0, gj_scale: float = 1.0, torque_scale: float = 1.0):
+    """The ATR case with the choices of the paper's Table 1 (no pitch link: torsion clamped at
+    the root; ``diag``: the couplings K13, K15, K25, K35 zeroed; ``cg25``: the c.g. on the
+    25 % chord reference line) and scalings of the link stiffness, GJ (K55) and the actuator
+    torque."""
+    from activerotor.case import parse_case
+    d = case.model_dump(exclude_none=True)
+    if not link:
+        d["rotor"].pop("pitch_link")
+    elif link_scale != 1.0:
+        d["rotor"]["pitch_link"]["stiffness"] *= link_scale
+    table = d["blade"]["table"]
+    if diag:
+        for k in ("K13", "K15", "K25", "K35"):
+            table[k] = [0.0] * len(table[k])
+    if cg25:
+        table["eg"] = [0.0] * len(table["eg"])
+    table["K55"] = [v * gj_scale for v in table["K55"]]
+    if torque_scale != 1.0:
+        from activerotor.response.twist import TwistSectionModel
+        d["blade"]["active_twist"]["torque_per_volt_Nm"] = (
+            torque_scale * TwistSectionModel(case).torque_per_volt_Nm)
+    return parse_case(d, source=label)
+
+
 def case_with(name: str, flaps: list[tuple[float, float]] | None = None, **analysis):
     """An example case with its flap spans replaced (same flap properties) and analysis
     settings changed."""

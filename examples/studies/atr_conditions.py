@@ -13,37 +13,21 @@ from __future__ import annotations
 import argparse
 import time
 
-from _common import DOCS, with_flight, write_study
+from _common import DOCS, atr_variant, with_flight, write_study
 
 #: the paper's Table 1 (no pitch link, diagonal stiffness, c.g. at 25 %), N
 TABLE_1 = (31.1, 29.3, 15.3)
-#: the blade models of Table 1: (label, pitch-flap coupling, diagonal stiffness, c.g. at 25 %
-#: instead of the section's 18 %, the paper's vertical / forward / sideward 4P shears in N)
-MODELS = (("no pitch link, diagonal K, c.g. 25 %", 0.0, True, True, (31.1, 29.3, 15.3)),
-          ("no pitch link, full K, c.g. 18 %", 0.0, False, False, (19.4, 16.1, 4.5)),
-          ("no pitch link, diagonal K, c.g. 18 %", 0.0, True, False, (14.1, 10.6, 3.6)),
-          ("pitch-flap 0.5 (paper: elastic link), diagonal K, c.g. 25 %", 0.5, True, True,
-           (34.8, 29.3, 36.9)),
-          ("pitch-flap 0.5, full K, c.g. 18 % (the case)", 0.5, False, False, None))
+#: the blade models of Table 1: (label, pitch link (the case's elastic link, K_p = 0.5),
+#: diagonal stiffness, c.g. at 25 % instead of the section's 18 %, the paper's vertical /
+#: forward / sideward 4P shears in N)
+MODELS = (("no pitch link, diagonal K, c.g. 25 %", False, True, True, (31.1, 29.3, 15.3)),
+          ("no pitch link, full K, c.g. 18 %", False, False, False, (19.4, 16.1, 4.5)),
+          ("no pitch link, diagonal K, c.g. 18 %", False, True, False, (14.1, 10.6, 3.6)),
+          ("elastic pitch link, diagonal K, c.g. 25 %", True, True, True, (34.8, 29.3, 36.9)),
+          ("elastic pitch link, full K, c.g. 18 % (the case)", True, False, False, None))
 #: (mu, alpha_s in our convention: positive nose down, i.e. the paper's -1 and -6 deg)
 CONDITIONS = ((0.140, 1.0), (0.333, 6.0))
 SWEEPS = ((3, 1000.0), (4, 1000.0), (5, 1000.0), (3, 750.0), (3, 500.0))
-
-
-def blade_model(case, label: str, kp: float, diag: bool, cg25: bool):
-    """One of Table 1's blade models on the case: pitch-flap coupling ``kp``, the stiffness
-    couplings K13, K15, K25, K35 zeroed (``diag``), the c.g. on the elastic axis at 25 %
-    (``cg25``, eg = 0)."""
-    from activerotor.case import parse_case
-    d = case.model_dump()
-    d["rotor"]["hub"]["pitch_flap_coupling"] = kp
-    table = d["blade"]["table"]
-    if diag:
-        for k in ("K13", "K15", "K25", "K35"):
-            table[k] = [0.0] * len(table[k])
-    if cg25:
-        table["eg"] = [0.0] * len(table["eg"])
-    return parse_case(d, source=label)
 
 
 def main() -> None:
@@ -93,8 +77,8 @@ def main() -> None:
     lines += ["Table 1's blade models (baselines; vertical / forward / sideward; magnitude, N):",
               "", "| blade model | paper (its condition) | ours, mu = 0.140 | ours, mu = 0.333 |",
               "|---|---|---|---|"]
-    for label, kp, diag, cg25, paper in MODELS:
-        model = blade_model(case, label, kp, diag, cg25)
+    for label, link, diag, cg25, paper in MODELS:
+        model = atr_variant(case, label, link, diag, cg25)
         cells = []
         for mu, alpha in CONDITIONS:
             c = with_flight(model, "peters-he", mu, alpha)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from _common import DOCS, write_study
+from _common import DOCS, atr_variant as variant, write_study
 
 #: Table 1 of the paper (seeds/001, lines 297-305): (label, pitch link, diagonal K, c.g. at
 #: 25 % instead of the section's 18 %, paper's vertical / forward / sideward 4P shears, N)
@@ -23,31 +23,6 @@ MODELS = (("without pitch link, diagonal K, c.g. 25 %", False, True, True, (31.1
           ("with pitch link, diagonal K, c.g. 25 %", True, True, True, (34.8, 29.3, 36.9)),
           ("with pitch link, full K, c.g. 18 % (examples/atr.yaml)", True, False, False, None))
 EXPERIMENT = (92.0, 23.6, 142.8)
-
-
-def variant(case, label: str, link: bool = True, diag: bool = False, cg25: bool = False,
-            link_scale: float = 1.0, gj_scale: float = 1.0, torque_scale: float = 1.0):
-    """The case with Table 1's choices (no pitch link: torsion clamped at the root; the
-    couplings K13, K15, K25, K35 zeroed; the c.g. on the reference line) and the study's
-    scalings of the link stiffness, GJ (K55) and the actuator torque."""
-    from activerotor.case import parse_case
-    d = case.model_dump(exclude_none=True)
-    if not link:
-        d["rotor"].pop("pitch_link")
-    elif link_scale != 1.0:
-        d["rotor"]["pitch_link"]["stiffness"] *= link_scale
-    table = d["blade"]["table"]
-    if diag:
-        for k in ("K13", "K15", "K25", "K35"):
-            table[k] = [0.0] * len(table[k])
-    if cg25:
-        table["eg"] = [0.0] * len(table["eg"])
-    table["K55"] = [v * gj_scale for v in table["K55"]]
-    if torque_scale != 1.0:
-        from activerotor.response.twist import TwistSectionModel
-        d["blade"]["active_twist"]["torque_per_volt_Nm"] = (
-            torque_scale * TwistSectionModel(case).torque_per_volt_Nm)
-    return parse_case(d, source=label)
 
 
 def shears(p) -> str:

@@ -434,12 +434,12 @@ def _atr(ours: dict[str, float], ex) -> None:
     from activerotor.case import load_case
     from activerotor.control.ibc import _point, ibc_sweep
     from activerotor.trim.elastic import trim
-    from atr_conditions import CONDITIONS, MODELS, blade_model
-    from _common import with_flight
+    from atr_conditions import CONDITIONS, MODELS
+    from _common import atr_variant, with_flight
     case = load_case(ROOT / "examples" / "atr.yaml")
-    for m, (label, kp, diag, cg25, paper) in enumerate(MODELS[:len(ATR_MODELS)], start=1):
+    for m, (label, link, diag, cg25, paper) in enumerate(MODELS[:len(ATR_MODELS)], start=1):
         assert paper == ATR_MODELS[m - 1][1], label          # the same Table 1 rows
-        model = blade_model(case, label, kp, diag, cg25)
+        model = atr_variant(case, label, link, diag, cg25)
         for mu, alpha in CONDITIONS if m == 1 else CONDITIONS[:1]:
             c = with_flight(model, "peters-he", mu, alpha)
             ours[f"atr.table1.model{m}.mu{mu:.3f}"] = _point(trim(c), c, 0.0, 0.287).shear_N
