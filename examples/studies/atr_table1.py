@@ -33,7 +33,14 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--quick", action="store_true", help="the Table 1 rows and one sweep only")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the rows of docs/studies/atr_table1.md, compute the missing ones")
     args = ap.parse_args()
+    done: dict[str, str] = {}
+    if args.resume and (DOCS / "studies" / "atr_table1.md").exists():
+        for ln in (DOCS / "studies" / "atr_table1.md").read_text().splitlines():
+            if ln.startswith("| ") and not ln.startswith("| blade"):
+                done[ln.split("|")[1].strip()] = ln
     from activerotor.case import load_case
     from activerotor.control.ibc import _point, ibc_sweep
     from activerotor.parallel import local_executor
@@ -50,6 +57,9 @@ def main() -> None:
              "| blade model | paper | ours | ours / paper (vertical) | trimmed theta_75, "
              "theta_1c, theta_1s (deg) | time (s) |", "|---|---|---|---|---|---|"]
     for label, link, diag, cg25, paper in MODELS:
+        if label in done:
+            lines.append(done[label])
+            continue
         t0 = time.perf_counter()
         c = variant(case, label, link, diag, cg25)
         tr = trim(c)
@@ -65,11 +75,11 @@ def main() -> None:
     lines += ["", "## 3P, 1000 V control-phase sweeps (12 phases)", "",
               "| blade | baseline | best phase (deg) | best 4P shears | vertical reduction (%) "
               "| magnitude reduction (%) | time (s) |", "|---|---|---|---|---|---|---|"]
-    runs = [("examples/atr.yaml", {}, 1000.0),
-            ("with pitch link, diagonal K, c.g. 25 %", dict(diag=True, cg25=True), 1000.0)]
+    runs = [("examples/atr.yaml", {}, 1000.0)]
     if not args.quick:
         runs += [("examples/atr.yaml, 500 V", {}, 500.0),
                  ("examples/atr.yaml, 250 V", {}, 250.0),
+                 ("with pitch link, diagonal K, c.g. 25 %", dict(diag=True, cg25=True), 1000.0),
                  ("no pitch link (torsion clamped)", dict(link=False), 1000.0),
                  ("link stiffness x 1/3", dict(link_scale=1 / 3), 1000.0),
                  ("GJ x 0.7", dict(gj_scale=0.7), 1000.0),
@@ -77,6 +87,9 @@ def main() -> None:
                  ("GJ x 1.4", dict(gj_scale=1.4), 1000.0)]
     with local_executor(args.workers) as ex:
         for label, kw, volts in runs:
+            if label in done:
+                lines.append(done[label])
+                continue
             t0 = time.perf_counter()
             c = variant(case, label, **kw)
             r = ibc_sweep(c, 3, volts, phases=12, executor=ex)
