@@ -121,6 +121,24 @@ def test_mass_offset_nonrotating_equals_hermite():
     np.testing.assert_allclose(f, np.sqrt(ev), rtol=1e-4)
 
 
+def test_hinged_blade_with_mass_offset():
+    """An articulated blade with its c.g. 12.5 % chord ahead of the elastic axis, 4 deg pitch:
+    the centrifugal static state is found (the load steps run on the clamped root, the hinges
+    are released at full load: at the unstressed start a hinge has no stiffness), and the
+    modes the c.g. offset hardly couples equal the Hermite blade's to 0.1 % (measured <=
+    0.06 %; flap 2 is +1.75 %, the open rotating c.g.-offset difference, docs/validation.md)."""
+    uniform = dict(mass=1.0, K22=0.008345, K33=0.023198, K55=0.00225, km1_sq=1e-4,
+                   km2_sq=4e-4, eg=0.01)
+    case = parse_case(deep_update(example_dict("hingeless"), {
+        "rotor": {"hub": {"type": "articulated", "offset": 0.04}},
+        "blade": {"uniform": uniform}, "flaps": []}))
+    ex = exact_modes(case, pitch_deg=4.0, count=8)
+    herm = _hermite(case, 4.0)
+    for kind, order in (("lag", 1), ("flap", 1), ("lag", 2), ("lag", 3)):
+        assert ex.frequency(kind, order) == pytest.approx(herm.frequency(kind, order),
+                                                          rel=1e-3), (kind, order)
+
+
 @pytest.mark.parametrize("offset", [0.04, 0.15])
 def test_root_release_is_a_hinge(offset):
     """A nearly rigid uniform blade hinged at e (flap and lag hinges about the hub's y and z

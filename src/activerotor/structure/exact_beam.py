@@ -604,15 +604,20 @@ class ExactBeam:
             raise InputError("rotor_speed", omega, "0 for a beam without a section mass")
         st = self._initial_state()
         history: list[float] = []
+        # with hinges, the load steps run on the clamped root first: at the unstressed start a
+        # hinge rotation has no stiffness (the centrifugal one is the geometric stiffness of the
+        # tension still to come), so a load off the axis (a c.g. offset) would turn it freely;
+        # the hinges are released at the full load (below)
+        free = np.arange(6, 6 * self.n_nodes) if self.root_release else self._free
         if steps is None:
-            steps = self._auto_steps(st, loads, omega)
+            steps = self._auto_steps(st, loads, omega, free)
         dlam = 1.0 / max(int(steps), 1)
         lam = 0.0
         n_steps = 0
         while lam < 1.0 - 1e-14:
             target = min(1.0, lam + dlam)
             trial = st.copy()
-            ok = self._newton(trial, target, loads, omega, tol, max_iter, history)
+            ok = self._newton(trial, target, loads, omega, tol, max_iter, history, free)
             if ok:
                 st, lam = trial, target
                 n_steps += 1
@@ -622,44 +627,49 @@ class ExactBeam:
                 if dlam < 1e-4:
                     raise ConvergenceError("exact beam static Newton", history, tol,
                                            f"load factor stuck at {lam:.4g}")
+        if self.root_release and not self._newton(st, 1.0, loads, omega, tol, max_iter,
+                                                  history, self._free):
+            raise ConvergenceError("exact beam static Newton", history, tol,
+                                   f"releasing the root dofs {self.root_release} at full load "
+                                   "(a mechanism without rotation?)")
         NM = self._section_loads(st)
         tipR = st.Rn[-1] @ self._Rn0[-1].T
         return StaticSolution(st.X[-1].copy(), tipR, st.X.copy(), st.Rn.copy(), self.node_s,
                               self.gauss_s, NM, n_steps, history, st)
 
-    def _auto_steps(self, st: _State, loads: dict, omega: float) -> int:
+    def _auto_steps(self, st: _State, loads: dict, omega: float, free: NDArray) -> int:
         """Load steps from the linear solution: about one per 0.5 rad of largest rotation."""
         K = self._jacobians(st, 1.0, {"dead": loads["dead"], "follower": np.zeros(6)},
-                            omega)[np.ix_(self._free, self._free)]
-        r = self._residual(st, 1.0, loads, omega).ravel()[self._free]
+                            omega)[np.ix_(free, free)]
+        r = self._residual(st, 1.0, loads, omega).ravel()[free]
         try:
-            lin = self._expand(np.linalg.solve(K, -r))
+            lin = self._expand(np.linalg.solve(K, -r), free)
         except np.linalg.LinAlgError:
             return 20
         rot = float(np.abs(lin[:, 3:]).max(initial=0.0))
         return int(np.clip(np.ceil(rot / 0.5), 1, 200))
 
     def _newton(self, st: _State, lam: float, loads: dict, omega: float, tol: float,
-                max_iter: int, history: list[float]) -> bool:
+                max_iter: int, history: list[float], free: NDArray) -> bool:
         fref = max(float(np.linalg.norm(lam * loads["dead"])
                          + np.linalg.norm(lam * loads["follower"])
                          + lam * self.length * np.abs(loads.get("distributed", 0.0)).max()),
                    1e-300)
         r0 = -1.0
         for _ in range(max_iter):
-            r = self._residual(st, lam, loads, omega).ravel()[self._free]
+            r = self._residual(st, lam, loads, omega).ravel()[free]
             rn = float(np.linalg.norm(r))
             history.append(rn)
             if not np.isfinite(rn):
                 return False
             if r0 < 0.0:
                 r0 = max(rn, fref)
-            K = self._jacobians(st, lam, loads, omega)[np.ix_(self._free, self._free)]
+            K = self._jacobians(st, lam, loads, omega)[np.ix_(free, free)]
             try:
                 du = np.linalg.solve(K, -r)
             except np.linalg.LinAlgError:
                 return False
-            delta = self._expand(du)
+            delta = self._expand(du, free)
             if np.abs(delta[:, 3:]).max() > 1.0:      # an increment of a radian: step too big
                 return False
             self._update(st, delta)
@@ -669,10 +679,11 @@ class ExactBeam:
                 return True
         return False
 
-    def _expand(self, q: NDArray) -> NDArray:
-        """Nodal array (n_nodes, 6) of the free-dof vector ``q`` (the fixed root dofs zero)."""
+    def _expand(self, q: NDArray, free: NDArray | None = None) -> NDArray:
+        """Nodal array (n_nodes, 6) of the vector ``q`` on the dofs ``free`` (default: the free
+        dofs; the others zero)."""
         out = np.zeros(6 * self.n_nodes, dtype=q.dtype)
-        out[self._free] = q
+        out[self._free if free is None else free] = q
         return out.reshape(self.n_nodes, 6)
 
     def _section_loads(self, st: _State) -> NDArray:
