@@ -36,11 +36,14 @@ def main() -> None:
     ap.add_argument("--resume", action="store_true",
                     help="keep the rows of docs/studies/atr_table1.md, compute the missing ones")
     args = ap.parse_args()
-    done: dict[str, str] = {}
+    done: dict[str, str] = {}            # "table: label" / "sweep: label" -> its line
     if args.resume and (DOCS / "studies" / "atr_table1.md").exists():
+        part = "table"
         for ln in (DOCS / "studies" / "atr_table1.md").read_text().splitlines():
+            if ln.startswith("## 3P"):
+                part = "sweep"
             if ln.startswith("| ") and not ln.startswith("| blade"):
-                done[ln.split("|")[1].strip()] = ln
+                done[f"{part}: {ln.split('|')[1].strip()}"] = ln
     from activerotor.case import load_case
     from activerotor.control.ibc import _point, ibc_sweep
     from activerotor.parallel import local_executor
@@ -57,8 +60,8 @@ def main() -> None:
              "| blade model | paper | ours | ours / paper (vertical) | trimmed theta_75, "
              "theta_1c, theta_1s (deg) | time (s) |", "|---|---|---|---|---|---|"]
     for label, link, diag, cg25, paper in MODELS:
-        if label in done:
-            lines.append(done[label])
+        if f"table: {label}" in done:
+            lines.append(done[f"table: {label}"])
             continue
         t0 = time.perf_counter()
         c = variant(case, label, link, diag, cg25)
@@ -87,8 +90,8 @@ def main() -> None:
                  ("GJ x 1.4", dict(gj_scale=1.4), 1000.0)]
     with local_executor(args.workers) as ex:
         for label, kw, volts in runs:
-            if label in done:
-                lines.append(done[label])
+            if f"sweep: {label}" in done:
+                lines.append(done[f"sweep: {label}"])
                 continue
             t0 = time.perf_counter()
             c = variant(case, label, **kw)
