@@ -28,7 +28,9 @@ from activerotor.trim.elastic import trim
 
 HERE = Path(__file__).resolve().parent
 REFERENCE = HERE / "data" / "coupling_main_e5758d5.json"
-ATR = HERE.parent / "examples" / "atr.yaml"
+#: the ATR case as it was at e5758d5, where the reference numbers were made (the shipped
+#: examples/atr.yaml has since gained the elastic pitch link)
+ATR = HERE / "data" / "atr_e5758d5.yaml"
 
 
 def _small_atr(inflow_options: dict | None = None):
