@@ -1151,11 +1151,12 @@ def _check_section_definiteness(case: Case) -> None:
             raise InputError("blade.K11", None, "a value > 0 when K13 or K15 is non-zero "
                              "(extension couplings need an axial stiffness)")
         if np.linalg.eigvalsh(k).min() <= 0:
-            where = "blade.uniform" if case.blade.uniform is not None else f"blade.table (r={r})"
+            where = "blade.uniform" if case.blade.uniform is not None else f"blade.table[r={r:g}]"
             raise InputError(where + ".K25/K35/K13/K15", [float(s.K25[i]), float(s.K35[i]),
                                                           float(s.K13[i]), float(s.K15[i])],
-                             "couplings small enough that the section stiffness matrix stays "
-                             "positive definite")
+                             "couplings small enough against the direct stiffnesses (K11, K22, "
+                             "K33, K44, K55) that the section stiffness matrix stays positive "
+                             "definite")
         if s.km1_sq[i] + s.km2_sq[i] <= 0:
             raise InputError("blade.km1_sq/km2_sq", 0.0, "km1_sq + km2_sq > 0 (torsional "
                              "inertia)")
