@@ -35,6 +35,7 @@ STUDIES: dict[str, tuple[list[str], list[str]]] = {
     "ch5_location_free-wake": (["ch5_location.py", "--inflow", "free-wake"],
                                ["ch5_location_free-wake.md"]),
     "atr_conditions": (["atr_conditions.py"], ["atr_conditions.md"]),
+    "atr_table1": (["atr_table1.py"], ["atr_table1.md"]),
 }
 
 _SECONDS = re.compile(r"\b\d+(?:\.\d+)? s\b")
