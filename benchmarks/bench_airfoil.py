@@ -1,4 +1,4 @@
-"""Airfoil-section cost and the deep-stall comparison of docs/airfoils.md (issue 26).
+"""Airfoil-section cost and the deep-stall comparison of docs/airfoils.md.
 
 Prints: the time of one C81 table lookup of C_l, C_d, C_m at N points against the linear airfoil
 (Kim 2005 Eqs. 2.174-2.177); the time per Leishman-Beddoes step; the time of a rotor trim

@@ -1,7 +1,7 @@
 """Benchmark: the vortex kernel's bounded calls (Ctrl-C within one call) against one call.
 
 ``grouped_segment_velocity`` splits its work into compiled calls of at most
-``vortex._CALL_PAIRS`` point-segment pairs, so that a signal is handled between them (issue 27).
+``vortex._CALL_PAIRS`` point-segment pairs, so that a signal is handled between them.
 The baseline in the same run is the same function with the bound lifted (one call, as before).
 Prints the best wall time of ``--repeat`` alternating runs of each, their ratio, and whether the
 velocities are bit-identical.  No assertion: the figures are printed, not tested.

@@ -1,4 +1,4 @@
-"""C81 reader/writer, interpolation and the shipped NACA 0012 table (issue 26)."""
+"""C81 reader/writer, interpolation and the shipped NACA 0012 table."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Leishman-Beddoes dynamic stall (issue 26): every physics term pinned."""
+"""Leishman-Beddoes dynamic stall: every physics term pinned."""
 
 from __future__ import annotations
 

@@ -143,7 +143,7 @@ def test_case_file_flap_inputs_switch_the_flaps_on():
     ffm = build_model(case, math.radians(7.0), opts)
     assert any("flaps" in m.consumes for m in ffm.section_models)
     ffm.check_inputs(op)                                   # accepted
-    # the case file is refused when read (issue 27: validate passed it, trim refused it) ...
+    # the case file is refused when read (validate once passed it while trim refused it) ...
     with pytest.raises(InputError) as exc:
         parse_case(deep_update(example_dict("hingeless"),
                                {**inputs, "analysis": {"flaps_in_response": False}}))

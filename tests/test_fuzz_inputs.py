@@ -4,7 +4,7 @@ Each mutation of a shipped rotor or RAS case goes through ``activerotor validate
 A refused mutation must exit 2 with exactly one stderr line of the form ``FIELD: got VALUE;
 allowed: ...`` and no traceback; an accepted one must exit 0, and for a sample of the accepted rotor
 mutations ``modes --json`` must give finite frequencies (or a one-line exit 2).  The ATR case's
-accepted mutations must give finite section properties (before issue 27 validate passed
+accepted mutations must give finite section properties (validate used to pass
 sections that the section analysis refused); a hingeless case with flap inputs and the free
 wake's and Peters-He's settings is mutated too.
 """
@@ -175,7 +175,7 @@ def test_seeded_mutation_fuzz(tmp_path, capsys):
 def _newer_bases() -> dict[str, dict]:
     """The ATR case (thin-walled active section, active twist; read as YAML 1.2, its 21.7e9 are
     numbers) and the hingeless case with flap inputs, the free wake's and Peters-He's settings:
-    the fields of the newer commands' cases (issue 27)."""
+    the fields of the newer commands' cases."""
     from activerotor.yaml_input import read_yaml
     hl = read_yaml(EXAMPLES / "hingeless.yaml")
     hl["flight"].update(inflow="free-wake", controls_deg={

@@ -1,4 +1,4 @@
-"""Reliability round 3 (issue 27): hostile or careless input gives one clean line, exit 2.
+"""Hostile or careless input gives one clean line, exit 2.
 
 Each test here reproduced its defect before the fix.
 """

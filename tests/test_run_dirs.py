@@ -1,4 +1,4 @@
-"""Run directories from elsewhere (issue 27, defects 3, 4 and 6): ``report`` reads only files
+"""Run directories from elsewhere: ``report`` reads only files
 inside RUN_DIR (no ``../``, absolute paths or symlinks out of it), a tampered or foreign run
 directory is bad input (exit 2, one line) in ``report`` and in a sweep's resume, never a
 traceback, and a later run removes the temporary siblings a killed run left."""

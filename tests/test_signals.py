@@ -1,4 +1,4 @@
-"""Signals to a ``--workers 2`` run (issue 27, defect 2).
+"""Signals to a ``--workers 2`` run.
 
 SIGTERM (``kill``, CI cancellation, ``docker stop``, Slurm) takes the Ctrl-C path: one line on
 stderr, exit 143, no partial output, and the pool (fork server, resource tracker, workers) goes

@@ -1,4 +1,4 @@
-"""A command imports only what it uses (issue 28): ``trim --json`` loads neither the study layer
+"""A command imports only what it uses: ``trim --json`` loads neither the study layer
 nor xarray, pandas, dask or scipy (numpy does the trim's linear algebra), and ``--help`` loads
 no solver.  Checked on ``sys.modules`` inside a
 fresh interpreter running the CLI's ``main`` -- never by timing."""

@@ -1,4 +1,4 @@
-"""Small linear algebra runs on one BLAS thread whatever the environment (issue 28): the trim
+"""Small linear algebra runs on one BLAS thread whatever the environment: the trim
 entry limits OpenBLAS to one thread for all of its work (the rigid start and the modal model
 included, not only the periodic responses) and restores the caller's limit after.  Checked
 with threadpoolctl's report inside a fresh interpreter started with OPENBLAS_NUM_THREADS=2."""

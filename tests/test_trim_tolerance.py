@@ -1,5 +1,5 @@
 """The faster trim path (stacked finite-difference tangent, the tangent held as its inverse,
-the residual scale reused between responses, the rigid start's vehicle-only columns; issue 28)
+the residual scale reused between responses, the rigid start's vehicle-only columns)
 converges to the same trim: the default-tolerance trim agrees with a tight-tolerance one
 (trim and time-FE tolerances 1e-11, the tangent at every Gauss time) to the trim tolerance.
 docs/validation.md Sec. 2.6 compares both with the engine before these changes."""

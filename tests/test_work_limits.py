@@ -1,4 +1,4 @@
-"""Work and memory limits estimated before any work (issue 27, defect 8), and the vortex
+"""Work and memory limits estimated before any work, and the vortex
 kernel's bounded calls that let Ctrl-C act inside a large free wake.
 
 Each test reproduced its defect before the fix: a 50-turn wake at 1 deg, a 12 x 12 Peters-He
